@@ -1,0 +1,102 @@
+"""The frozen airframe model: parameters as numpy arrays, built once from configuration."""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from ..config import Config
+from ..config.files import COEFFICIENTS, CONTROL_AXES
+
+D2R = math.pi / 180.0
+
+
+class AeroModel(NamedTuple):
+    alpha_grid: np.ndarray        # (na,) rad
+    beta_grid: np.ndarray         # (nb,) rad
+    base: np.ndarray              # (6, na, nb) C0 per coefficient
+    rate: np.ndarray              # (3, 6, na) derivatives per unit p b/2V, q c/2V, r b/2V
+    control_grid: np.ndarray      # (4, nmax) rad, padded at the end with the last value
+    control_grid_len: np.ndarray  # (4,) int64
+    control: np.ndarray           # (4, 6, na, nmax) increments
+    area: float                   # m^2
+    chord: float                  # m
+    span: float                   # m
+
+
+class AirframeModel(NamedTuple):
+    mass: float                # kg
+    inertia: np.ndarray        # (3, 3) kg m^2, body axes
+    inertia_inv: np.ndarray    # (3, 3)
+    aero: AeroModel
+    density: float             # kg/m^3
+    thrust_mil: float          # N at throttle 1
+    spool_tau: float           # s
+    thrust_point: np.ndarray   # (3,) body m; thrust acts along body x
+    hook_point: np.ndarray     # (3,) body m, hook deployed
+    gear_points: np.ndarray    # (3, 3) body m: nose, main left, main right
+    surface_lo: np.ndarray     # (4,) rad: elevator, aileron, rudder, flap
+    surface_hi: np.ndarray     # (4,) rad
+    surface_rate: np.ndarray   # (4,) rad/s
+    surface_tau: np.ndarray    # (4,) s
+    throttle_lo: float
+    throttle_hi: float
+
+
+def build_aero(cfg: Config) -> AeroModel:
+    a = cfg.aero
+    grid = a["grid"]
+    alpha = np.radians(grid["alpha_deg"])
+    beta = np.radians(grid["beta_deg"])
+    na, nb = alpha.size, beta.size
+    base = np.array([a["base"][c]["values"] for c in COEFFICIENTS], dtype=np.float64)
+    rate = np.array([[a[f"rate_{k}"][c] for c in COEFFICIENTS] for k in ("p", "q", "r")])
+    lens = np.array([len(grid[f"{ax}_deg"]) for ax in CONTROL_AXES], dtype=np.int64)
+    nmax = int(lens.max())
+    cgrid = np.empty((4, nmax))
+    ctab = np.empty((4, 6, na, nmax))
+    for j, ax in enumerate(CONTROL_AXES):
+        g = np.radians(grid[f"{ax}_deg"])
+        cgrid[j, : g.size], cgrid[j, g.size :] = g, g[-1]
+        for k, c in enumerate(COEFFICIENTS):
+            t = np.array(a[ax][c]["values"])
+            ctab[j, k, :, : g.size] = t
+            ctab[j, k, :, g.size :] = t[:, -1:]
+    geo = cfg.aircraft["geometry"]
+    assert base.shape == (6, na, nb)
+    return AeroModel(alpha, beta, base, np.ascontiguousarray(rate), cgrid, lens, ctab,
+                     geo["wing_area_m2"], geo["mean_chord_m"], geo["span_m"])
+
+
+def hook_point_body(hook: dict) -> np.ndarray:
+    """Hook point (body m) with the hook down at its deployed angle below the body x axis."""
+    ang = hook["deployed_angle_deg"] * D2R
+    return np.array(hook["pivot_m"]) + hook["length_m"] * np.array([-math.cos(ang), 0.0, math.sin(ang)])
+
+
+def build_airframe(cfg: Config) -> AirframeModel:
+    m = cfg.aircraft["mass"]
+    inertia = np.array([
+        [m["ixx_kg_m2"], 0.0, -m["ixz_kg_m2"]],
+        [0.0, m["iyy_kg_m2"], 0.0],
+        [-m["ixz_kg_m2"], 0.0, m["izz_kg_m2"]],
+    ])
+    s = cfg.control["surfaces"]
+    lo = np.radians([s["elevator_deg"][0], s["aileron_deg"][0], s["rudder_deg"][0], s["flap_deg"][0]])
+    hi = np.radians([s["elevator_deg"][1], s["aileron_deg"][1], s["rudder_deg"][1], s["flap_deg"][1]])
+    rate = np.radians([s["elevator_rate_dps"], s["aileron_rate_dps"], s["rudder_rate_dps"], s["flap_rate_dps"]])
+    tau = np.array([s["actuator_time_constant_s"]] * 3 + [s["flap_time_constant_s"]])
+    g = cfg.aircraft["gear"]
+    e = cfg.aircraft["engine"]
+    return AirframeModel(
+        mass=m["mass_kg"], inertia=inertia, inertia_inv=np.linalg.inv(inertia), aero=build_aero(cfg),
+        density=cfg.environment["atmosphere"]["air_density_kg_m3"],
+        thrust_mil=e["thrust_mil_N"], spool_tau=e["spool_time_constant_s"],
+        thrust_point=np.array(e["thrust_point_m"]),
+        hook_point=hook_point_body(cfg.aircraft["hook"]),
+        gear_points=np.array([g["nose_m"], g["main_left_m"], g["main_right_m"]]),
+        surface_lo=lo, surface_hi=hi, surface_rate=rate, surface_tau=tau,
+        throttle_lo=s["throttle"][0], throttle_hi=s["throttle"][1],
+    )

@@ -1,0 +1,76 @@
+"""Frames and rotations (compiled). NED earth frame, FRD body frame, quaternions scalar-first.
+
+A quaternion q = (w, x, y, z) rotates body-frame vectors into the earth frame: v_n = R(q) v_b.
+Euler angles are the aerospace z-y-x sequence (yaw psi, pitch theta, roll phi), radians.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def quat_to_dcm(q, out):
+    """Write R(q) (body -> earth) into the 3x3 array `out`."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    out[0, 0] = 1.0 - 2.0 * (y * y + z * z)
+    out[0, 1] = 2.0 * (x * y - w * z)
+    out[0, 2] = 2.0 * (x * z + w * y)
+    out[1, 0] = 2.0 * (x * y + w * z)
+    out[1, 1] = 1.0 - 2.0 * (x * x + z * z)
+    out[1, 2] = 2.0 * (y * z - w * x)
+    out[2, 0] = 2.0 * (x * z - w * y)
+    out[2, 1] = 2.0 * (y * z + w * x)
+    out[2, 2] = 1.0 - 2.0 * (x * x + y * y)
+
+
+@njit(cache=True)
+def euler_to_quat(phi, theta, psi, out):
+    """Write the quaternion of (roll phi, pitch theta, yaw psi) into `out` (4)."""
+    cr, sr = math.cos(0.5 * phi), math.sin(0.5 * phi)
+    cp, sp = math.cos(0.5 * theta), math.sin(0.5 * theta)
+    cy, sy = math.cos(0.5 * psi), math.sin(0.5 * psi)
+    out[0] = cr * cp * cy + sr * sp * sy
+    out[1] = sr * cp * cy - cr * sp * sy
+    out[2] = cr * sp * cy + sr * cp * sy
+    out[3] = cr * cp * sy - sr * sp * cy
+
+
+@njit(cache=True)
+def quat_to_euler(q):
+    """(roll, pitch, yaw) in rad of quaternion q."""
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    s = 2.0 * (w * y - z * x)
+    s = min(1.0, max(-1.0, s))
+    theta = math.asin(s)
+    psi = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return phi, theta, psi
+
+
+@njit(cache=True)
+def rotate(r, v, out):
+    """out = r @ v for a 3x3 r and a 3-vector v."""
+    for i in range(3):
+        out[i] = r[i, 0] * v[0] + r[i, 1] * v[1] + r[i, 2] * v[2]
+
+
+@njit(cache=True)
+def rotate_t(r, v, out):
+    """out = r.T @ v for a 3x3 r and a 3-vector v."""
+    for i in range(3):
+        out[i] = r[0, i] * v[0] + r[1, i] * v[1] + r[2, i] * v[2]
+
+
+@njit(cache=True)
+def normalize_quat(q):
+    n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    for i in range(4):
+        q[i] /= n
+
+
+def euler_to_quat_py(phi: float, theta: float, psi: float) -> np.ndarray:
+    q = np.empty(4)
+    euler_to_quat(phi, theta, psi, q)
+    return q
