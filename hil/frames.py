@@ -10,10 +10,10 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
-def quat_to_dcm(q, out):
-    """Write R(q) (body -> earth) into the 3x3 array `out`."""
-    w, x, y, z = q[0], q[1], q[2], q[3]
+@njit(cache=True, inline="always")
+def quat_to_dcm(q, i0, out):
+    """Write R(q) (body -> earth) into the 3x3 array `out`; the quaternion is q[i0:i0 + 4]."""
+    w, x, y, z = q[i0], q[i0 + 1], q[i0 + 2], q[i0 + 3]
     out[0, 0] = 1.0 - 2.0 * (y * y + z * z)
     out[0, 1] = 2.0 * (x * y - w * z)
     out[0, 2] = 2.0 * (x * z + w * y)
@@ -25,7 +25,7 @@ def quat_to_dcm(q, out):
     out[2, 2] = 1.0 - 2.0 * (x * x + y * y)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def euler_to_quat(phi, theta, psi, out):
     """Write the quaternion of (roll phi, pitch theta, yaw psi) into `out` (4)."""
     cr, sr = math.cos(0.5 * phi), math.sin(0.5 * phi)
@@ -37,10 +37,10 @@ def euler_to_quat(phi, theta, psi, out):
     out[3] = cr * cp * sy - sr * sp * cy
 
 
-@njit(cache=True)
-def quat_to_euler(q):
-    """(roll, pitch, yaw) in rad of quaternion q."""
-    w, x, y, z = q[0], q[1], q[2], q[3]
+@njit(cache=True, inline="always")
+def quat_to_euler(q, i0):
+    """(roll, pitch, yaw) in rad of the quaternion q[i0:i0 + 4]."""
+    w, x, y, z = q[i0], q[i0 + 1], q[i0 + 2], q[i0 + 3]
     phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
     s = 2.0 * (w * y - z * x)
     s = min(1.0, max(-1.0, s))
@@ -49,25 +49,26 @@ def quat_to_euler(q):
     return phi, theta, psi
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rotate(r, v, out):
     """out = r @ v for a 3x3 r and a 3-vector v."""
     for i in range(3):
         out[i] = r[i, 0] * v[0] + r[i, 1] * v[1] + r[i, 2] * v[2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rotate_t(r, v, out):
     """out = r.T @ v for a 3x3 r and a 3-vector v."""
     for i in range(3):
         out[i] = r[0, i] * v[0] + r[1, i] * v[1] + r[2, i] * v[2]
 
 
-@njit(cache=True)
-def normalize_quat(q):
-    n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+@njit(cache=True, inline="always")
+def normalize_quat(q, i0):
+    """Scale q[i0:i0 + 4] to unit norm, in place."""
+    n = math.sqrt(q[i0] ** 2 + q[i0 + 1] ** 2 + q[i0 + 2] ** 2 + q[i0 + 3] ** 2)
     for i in range(4):
-        q[i] /= n
+        q[i0 + i] /= n
 
 
 def euler_to_quat_py(phi: float, theta: float, psi: float) -> np.ndarray:

@@ -14,13 +14,11 @@ D2R = math.pi / 180.0
 
 
 class AeroModel(NamedTuple):
-    alpha_grid: np.ndarray        # (na,) rad
-    beta_grid: np.ndarray         # (nb,) rad
-    base: np.ndarray              # (6, na, nb) C0 per coefficient
-    rate: np.ndarray              # (3, 6, na) derivatives per unit p b/2V, q c/2V, r b/2V
-    control_grid: np.ndarray      # (4, nmax) rad, padded at the end with the last value
-    control_grid_len: np.ndarray  # (4,) int64
-    control: np.ndarray           # (4, 6, na, nmax) increments
+    grids: np.ndarray     # (6, nmax) rad: alpha, beta, elevator, aileron, rudder, flap (padded)
+    grid_len: np.ndarray  # (6,) int64 length of each grid
+    base: np.ndarray      # (6, na, nb) C0 per coefficient
+    rate: np.ndarray      # (3, 6, na) derivatives per unit p b/2V, q c/2V, r b/2V
+    control: np.ndarray   # (4, 6, na, nc) increments per control (padded to the longest grid)
     area: float                   # m^2
     chord: float                  # m
     span: float                   # m
@@ -53,20 +51,20 @@ def build_aero(cfg: Config) -> AeroModel:
     na, nb = alpha.size, beta.size
     base = np.array([a["base"][c]["values"] for c in COEFFICIENTS], dtype=np.float64)
     rate = np.array([[a[f"rate_{k}"][c] for c in COEFFICIENTS] for k in ("p", "q", "r")])
-    lens = np.array([len(grid[f"{ax}_deg"]) for ax in CONTROL_AXES], dtype=np.int64)
-    nmax = int(lens.max())
-    cgrid = np.empty((4, nmax))
-    ctab = np.empty((4, 6, na, nmax))
+    rows = [alpha, beta] + [np.radians(grid[f"{ax}_deg"]) for ax in CONTROL_AXES]
+    lens = np.array([r.size for r in rows], dtype=np.int64)
+    grids = np.zeros((6, int(lens.max())))
+    for i, r in enumerate(rows):
+        grids[i, : r.size] = r
+    nc = int(lens[2:].max())
+    ctab = np.zeros((4, 6, na, nc))
     for j, ax in enumerate(CONTROL_AXES):
-        g = np.radians(grid[f"{ax}_deg"])
-        cgrid[j, : g.size], cgrid[j, g.size :] = g, g[-1]
         for k, c in enumerate(COEFFICIENTS):
             t = np.array(a[ax][c]["values"])
-            ctab[j, k, :, : g.size] = t
-            ctab[j, k, :, g.size :] = t[:, -1:]
+            ctab[j, k, :, : t.shape[1]] = t
     geo = cfg.aircraft["geometry"]
     assert base.shape == (6, na, nb)
-    return AeroModel(alpha, beta, base, np.ascontiguousarray(rate), cgrid, lens, ctab,
+    return AeroModel(grids, lens, base, np.ascontiguousarray(rate), ctab,
                      geo["wing_area_m2"], geo["mean_chord_m"], geo["span_m"])
 
 

@@ -9,14 +9,14 @@ import math
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def spool(thrust_N, throttle, thrust_mil_N, time_constant_s, dt):
     """Thrust after dt: first-order lag toward throttle x military thrust."""
     target = throttle * thrust_mil_N
     return target + (thrust_N - target) * math.exp(-dt / time_constant_s)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def actuate(position, command, lo, hi, rate_max, time_constant_s, dt):
     """Surface position after dt: first-order servo toward the command, rate- and travel-limited."""
     cmd = min(hi, max(lo, command))

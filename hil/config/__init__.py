@@ -145,10 +145,9 @@ def _check_consistency(cfg: dict, sources: dict) -> None:
         )
     sc = cfg["scenario"]
     for case in ("approach", "trim"):
-        if sc[case]["log_interval_s"] < sc[case]["dt_s"]:
-            raise ConfigError(
-                f"{sources['scenario'].name}: key '{case}.log_interval_s': shorter than {case}.dt_s"
-            )
+        for key in ("log_interval_s", "environment_interval_s"):
+            if sc[case][key] < sc[case]["dt_s"]:
+                raise ConfigError(f"{sources['scenario'].name}: key '{case}.{key}': shorter than {case}.dt_s")
 
 
 def load_config(config_dir: str | Path | None = None, **paths: str | Path | None) -> Config:

@@ -76,7 +76,6 @@ CONTROL = {
         "roll_command_limit_deg": F("float", 0.0, 60.0),
         "airspeed_gains": PID,
         "surface_lock_hook_height_m": F("float", 0.0, 100.0),
-        "surface_lock_average_s": F("float", 1.0e-3, 60.0),
     },
 }
 
@@ -145,6 +144,7 @@ SCENARIO = {
     "approach": {
         "duration_s": F("float", 0.1, 3600.0),
         "dt_s": F("float", 1.0e-5, 0.05),
+        "environment_interval_s": F("float", 1.0e-5, 1.0),
         "log_interval_s": F("float", 1.0e-5, 10.0),
         "airspeed_mps": F("float", 20.0, 200.0),
         "alpha_deg": F("float", -5.0, 25.0),
@@ -157,6 +157,7 @@ SCENARIO = {
     "trim": {
         "duration_s": F("float", 0.1, 3600.0),
         "dt_s": F("float", 1.0e-5, 0.05),
+        "environment_interval_s": F("float", 1.0e-5, 1.0),
         "log_interval_s": F("float", 1.0e-5, 10.0),
         "airspeed_mps": F("float", 20.0, 200.0),
         "pitch_deg": F("float", -45.0, 45.0),

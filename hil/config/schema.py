@@ -60,6 +60,11 @@ def _is_number(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
+def _index(where: str, i: int) -> str:
+    """The location of element i of the list at `where` ("file: key 'a.b'" -> "file: key 'a.b[i]'")."""
+    return f"{where[:-1]}[{i}]'" if where.endswith("'") else f"{where}[{i}]"
+
+
 def _check_number(v: Any, f: Field, where: str) -> float:
     if f.kind == "int":
         if not isinstance(v, int) or isinstance(v, bool):
@@ -91,7 +96,7 @@ def _check_leaf(v: Any, f: Field, where: str) -> Any:
         if (f.length is not None and len(v) != f.length) or len(v) < f.min_length:
             raise ConfigError(f"{where}: expected {f.allowed()}, got {len(v)} values")
         elem = Field("float", f.lo, f.hi)
-        out = [float(_check_number(x, elem, f"{where}[{i}]")) for i, x in enumerate(v)]
+        out = [float(_check_number(x, elem, _index(where, i))) for i, x in enumerate(v)]
         if f.increasing and any(b <= a for a, b in zip(out, out[1:])):
             raise ConfigError(f"{where}: expected {f.allowed()}, got {v!r}")
         return out
@@ -99,7 +104,7 @@ def _check_leaf(v: Any, f: Field, where: str) -> Any:
         if not isinstance(v, list) or not v or not all(isinstance(r, list) for r in v):
             raise ConfigError(f"{where}: expected {f.allowed()}, got {v!r}")
         row = Field("floats", -100.0, 100.0, length=len(v[0]))
-        return [_check_leaf(r, row, f"{where}[{i}]") for i, r in enumerate(v)]
+        return [_check_leaf(r, row, _index(where, i)) for i, r in enumerate(v)]
     if f.kind == "pid":
         if not isinstance(v, dict) or set(v) != {"kp", "ki", "kd"}:
             raise ConfigError(f"{where}: expected {f.allowed()}, got {v!r}")

@@ -3,8 +3,8 @@
 Outer loop: angle-of-attack, roll and sideslip errors -> body-rate commands. Inner loop: body-rate
 errors -> equivalent elevator, aileron, equivalent rudder. Guidance: the hook's height error against
 the glide path (or a level height) -> DLC flap; lateral offset from the landing axis -> roll command;
-airspeed error -> throttle (autothrottle). Commands are increments on the trim commands. Surfaces lock
-at their current positions once the hook is below the lock height (throttle stays active).
+airspeed error -> throttle (autothrottle). Commands are increments on the trim commands. Once the hook
+is below the lock height, the flap and the attitude commands lock (throttle stays active).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from .interface import (
     OBS_AIM_HEIGHT_RATE, OBS_AIRSPEED, OBS_ALPHA, OBS_BETA, OBS_HOOK_HEIGHT, OBS_LATERAL,
     OBS_LATERAL_RATE, OBS_P, OBS_PITCH, OBS_Q, OBS_R, OBS_RANGE, OBS_RANGE_RATE, OBS_ROLL,
 )
-from .pid import N_PID_STATE, filtered_rate, pid
+from .pid import N_PID_STATE, P_INT, filtered_rate, pid
 
 G_ALPHA, G_ROLL, G_SIDESLIP, G_QRATE, G_PRATE, G_RRATE, G_PATH, G_LINEUP, G_SPEED = range(9)
 N_LOOPS = 9
@@ -38,7 +38,6 @@ class LawParams(NamedTuple):
     roll_limit: float        # rad
     path_error_limit: float  # m
     lock_height: float       # m; negative: never lock
-    lock_average: float      # s, time constant of the surface average the lock holds
     alpha_cmd: float         # rad
     airspeed_cmd: float      # m/s
     beam_tan: float          # tan of the deck-frame glide-path angle
@@ -49,8 +48,8 @@ class LawParams(NamedTuple):
 
 class LawState(NamedTuple):
     pids: np.ndarray   # (9, N_PID_STATE)
-    locked: np.ndarray  # (1,) 1.0 once the surfaces are locked
-    held: np.ndarray   # (4,) running average of the surface commands; held once locked
+    locked: np.ndarray  # (1,) 1.0 once locked near the deck
+    held: np.ndarray   # (1,) flap command held once locked
 
 
 def build_law(cfg: Config, trim: np.ndarray, alpha_cmd_rad: float, airspeed_cmd: float,
@@ -74,24 +73,23 @@ def build_law(cfg: Config, trim: np.ndarray, alpha_cmd_rad: float, airspeed_cmd:
         roll_limit=math.radians(c["guidance"]["roll_command_limit_deg"]),
         path_error_limit=c["guidance"]["path_error_limit_m"],
         lock_height=c["guidance"]["surface_lock_hook_height_m"] if lock else -1.0,
-        lock_average=c["guidance"]["surface_lock_average_s"],
         alpha_cmd=alpha_cmd_rad, airspeed_cmd=airspeed_cmd, beam_tan=beam_tan,
         level_height=level_height, glide_path=glide_path, lineup=lineup,
     )
 
 
-def new_law_state(trim: np.ndarray) -> LawState:
-    return LawState(np.zeros((N_LOOPS, N_PID_STATE)), np.zeros(1), np.asarray(trim[:4], dtype=np.float64).copy())
+def new_law_state() -> LawState:
+    return LawState(np.zeros((N_LOOPS, N_PID_STATE)), np.zeros(1), np.zeros(1))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _loop(law, st, k, error, dt, lo, hi):
     """A Table 1 loop: PID with the derivative of the error, filtered."""
-    rate = filtered_rate(st.pids[k], error, dt, law.tf)
-    return pid(law.gains[k], st.pids[k], error, rate, dt, lo, hi)
+    rate = filtered_rate(st.pids, k, error, dt, law.tf)
+    return pid(law.gains, st.pids, k, error, rate, dt, lo, hi)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def law_step(law, st, obs, dt, cmd):
     """Write the commands for the next dt into cmd (N_CMD) from the observation obs."""
     trim, lo, hi = law.trim, law.lo, law.hi
@@ -103,21 +101,32 @@ def law_step(law, st, obs, dt, cmd):
         h_ref, h_ref_rate = law.level_height, 0.0
     e_path = min(law.path_error_limit, max(-law.path_error_limit, h_ref - obs[OBS_AIM_HEIGHT]))
     e_path_rate = h_ref_rate - obs[OBS_AIM_HEIGHT_RATE]
-    flap = trim[CMD_FLAP] + pid(law.gains[G_PATH], st.pids[G_PATH], e_path, e_path_rate, dt,
+    flap = trim[CMD_FLAP] + pid(law.gains, st.pids, G_PATH, e_path, e_path_rate, dt,
                                 lo[CMD_FLAP] - trim[CMD_FLAP], hi[CMD_FLAP] - trim[CMD_FLAP])
     # Line-up: offset to starboard -> roll to port.
     roll_cmd = 0.0
     if law.lineup:
-        roll_cmd = pid(law.gains[G_LINEUP], st.pids[G_LINEUP], -obs[OBS_LATERAL], -obs[OBS_LATERAL_RATE],
+        roll_cmd = pid(law.gains, st.pids, G_LINEUP, -obs[OBS_LATERAL], -obs[OBS_LATERAL_RATE],
                        dt, -law.roll_limit, law.roll_limit)
+    # Lock near the deck (paper 2.2.4): the DLC flap freezes at the trim its loop has integrated to
+    # (feed-forward + integral, so that a gust correction in progress is not frozen in), and the
+    # attitude loops stop: the inner loops hold zero body rates, i.e. the attitude of the moment.
+    if st.locked[0] == 0.0 and obs[OBS_HOOK_HEIGHT] < law.lock_height:
+        st.locked[0] = 1.0
+        st.held[0] = min(hi[CMD_FLAP], max(lo[CMD_FLAP], trim[CMD_FLAP] + law.gains[G_PATH, 1] * st.pids[G_PATH, P_INT]))
+    locked = st.locked[0] != 0.0
+    if locked:
+        flap = st.held[0]
     # Outer loop: attitude errors -> rate commands.
     ql, pl, rl = law.rate_limits[0], law.rate_limits[1], law.rate_limits[2]
-    q_cmd = _loop(law, st, G_ALPHA, law.alpha_cmd - obs[OBS_ALPHA], dt, -ql, ql)
-    p_cmd = _loop(law, st, G_ROLL, roll_cmd - obs[OBS_ROLL], dt, -pl, pl)
-    speed = max(obs[OBS_AIRSPEED], 1.0)
-    turn = GRAVITY_MPS2 * math.sin(obs[OBS_ROLL]) * math.cos(obs[OBS_PITCH]) / speed
-    r_cmd = -_loop(law, st, G_SIDESLIP, -obs[OBS_BETA], dt, -rl, rl) + turn
-    r_cmd = min(rl, max(-rl, r_cmd))
+    q_cmd, p_cmd, r_cmd = 0.0, 0.0, 0.0
+    if not locked:
+        q_cmd = _loop(law, st, G_ALPHA, law.alpha_cmd - obs[OBS_ALPHA], dt, -ql, ql)
+        p_cmd = _loop(law, st, G_ROLL, roll_cmd - obs[OBS_ROLL], dt, -pl, pl)
+        speed = max(obs[OBS_AIRSPEED], 1.0)
+        turn = GRAVITY_MPS2 * math.sin(obs[OBS_ROLL]) * math.cos(obs[OBS_PITCH]) / speed
+        r_cmd = -_loop(law, st, G_SIDESLIP, -obs[OBS_BETA], dt, -rl, rl) + turn
+        r_cmd = min(rl, max(-rl, r_cmd))
     # Inner loop: rate errors -> surfaces (positive elevator is trailing edge down: nose down).
     elevator = trim[CMD_ELEVATOR] - _loop(law, st, G_QRATE, q_cmd - obs[OBS_Q], dt,
                                           trim[CMD_ELEVATOR] - hi[CMD_ELEVATOR],
@@ -130,18 +139,6 @@ def law_step(law, st, obs, dt, cmd):
     throttle = trim[CMD_THROTTLE] + _loop(law, st, G_SPEED, law.airspeed_cmd - obs[OBS_AIRSPEED], dt,
                                           lo[CMD_THROTTLE] - trim[CMD_THROTTLE],
                                           hi[CMD_THROTTLE] - trim[CMD_THROTTLE])
-    # Surface lock near the deck (paper 2.2.4): the surfaces go to, and stay at, their recent average,
-    # so that the lock does not freeze a transient.
-    if st.locked[0] == 0.0:
-        a = dt / (law.lock_average + dt)
-        st.held[0] += a * (elevator - st.held[0])
-        st.held[1] += a * (aileron - st.held[1])
-        st.held[2] += a * (rudder - st.held[2])
-        st.held[3] += a * (flap - st.held[3])
-        if obs[OBS_HOOK_HEIGHT] < law.lock_height:
-            st.locked[0] = 1.0
-    else:
-        elevator, aileron, rudder, flap = st.held[0], st.held[1], st.held[2], st.held[3]
     cmd[CMD_ELEVATOR], cmd[CMD_AILERON], cmd[CMD_RUDDER] = elevator, aileron, rudder
     cmd[CMD_FLAP], cmd[CMD_THROTTLE] = flap, throttle
 
@@ -151,10 +148,10 @@ class ReferenceLaw:
 
     def __init__(self, params: LawParams):
         self.params = params
-        self.state = new_law_state(params.trim)
+        self.state = new_law_state()
 
     def reset(self, obs: np.ndarray) -> None:
-        self.state = new_law_state(self.params.trim)
+        self.state = new_law_state()
 
     def update(self, obs: np.ndarray, dt: float, cmd_out: np.ndarray) -> None:
         law_step(self.params, self.state, obs, dt, cmd_out)

@@ -60,7 +60,7 @@ def build_air_wake(env: dict) -> AirWakeModel:
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _interp(xs, ys, x):
     n = xs.shape[0]
     if x <= xs[0]:
@@ -74,7 +74,7 @@ def _interp(xs, ys, x):
     return (1.0 - w) * ys[i] + w * ys[i + 1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def air_wake_step(model, state, rng, stream0, x_m, airspeed, t, dt, out):
     """Advance the wake processes one step and write (u, v, w) [m/s] into out."""
     g = model.gains

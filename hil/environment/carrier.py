@@ -65,7 +65,7 @@ def beam_angle(airspeed: float, glide_air_rad: float, wod_along_axis: float) -> 
     return math.atan2(airspeed * math.sin(glide_air_rad), airspeed * math.cos(glide_air_rad) - wod_along_axis)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def ship_kinematics(model, motion, t, pos, vel, omega, dcm, quat):
     """Ship centre-of-mass position and velocity (NED), angular velocity (NED, small-angle) and
     attitude (dcm ship -> NED, quat scratch) at time t. motion: (12,) deck-motion displacements then
@@ -82,15 +82,16 @@ def ship_kinematics(model, motion, t, pos, vel, omega, dcm, quat):
     omega[1] = motion[9] * sh + motion[10] * ch
     omega[2] = motion[11]
     euler_to_quat(motion[3], motion[4], model.heading + motion[5], quat)
-    quat_to_dcm(quat, dcm)
+    quat_to_dcm(quat, 0, dcm)
 
 
-@njit(cache=True)
-def landing_frame_point(model, ship_pos, ship_dcm, point_n):
-    """(x along the landing axis from the ramp, y to starboard, height above the deck) of a point."""
-    rel0 = point_n[0] - ship_pos[0]
-    rel1 = point_n[1] - ship_pos[1]
-    rel2 = point_n[2] - ship_pos[2]
+@njit(cache=True, inline="always")
+def landing_frame_point(model, ship_pos, ship_dcm, n, e, d):
+    """(x along the landing axis from the ramp, y to starboard, height above the deck) of the point
+    at (n, e, d) NED."""
+    rel0 = n - ship_pos[0]
+    rel1 = e - ship_pos[1]
+    rel2 = d - ship_pos[2]
     xs = ship_dcm[0, 0] * rel0 + ship_dcm[1, 0] * rel1 + ship_dcm[2, 0] * rel2 - model.ramp[0]
     ys = ship_dcm[0, 1] * rel0 + ship_dcm[1, 1] * rel1 + ship_dcm[2, 1] * rel2 - model.ramp[1]
     zs = ship_dcm[0, 2] * rel0 + ship_dcm[1, 2] * rel1 + ship_dcm[2, 2] * rel2 - model.ramp[2]

@@ -38,7 +38,7 @@ def build_deck_motion(env: dict, dt: float) -> DeckMotionModel:
     return DeckMotionModel(phi, chol, gain, omega, dm["enabled"])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def deck_motion_step(model, x, rng, stream0, out):
     """Advance the six filters one step. x: (6, 2) states; out: (12,) displacements then rates.
 

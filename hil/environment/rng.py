@@ -17,21 +17,21 @@ _S30, _S27, _S31, _S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(
 _INV53 = 1.0 / 9007199254740992.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _mix(z):
     z = (z ^ (z >> _S30)) * _M1
     z = (z ^ (z >> _S27)) * _M2
     return z ^ (z >> _S31)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def next_uniform(state, k):
     """Uniform double in (0, 1) from stream k of `state` (uint64 array)."""
     state[k] += _GOLDEN
     return (np.float64(_mix(state[k]) >> _S11) + 0.5) * _INV53
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def next_normal(state, k):
     """Standard normal from stream k (Box-Muller, one draw per call)."""
     u1 = next_uniform(state, k)

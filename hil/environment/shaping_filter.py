@@ -34,7 +34,7 @@ def resonant_gain(sigma: float, omega: float, zeta: float) -> float:
     return sigma * math.sqrt(4.0 * zeta * omega ** 3)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def gauss_markov_step(y, sigma, tau, dt, noise):
     """One exact step of the first-order process; noise ~ N(0, 1)."""
     a = math.exp(-dt / tau)

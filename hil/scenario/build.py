@@ -35,11 +35,12 @@ def solve_level_trim(af: AirframeModel, airspeed: float, alpha: float) -> np.nda
     x = np.zeros(N_STATE)
     x[VEL], x[VEL + 2] = airspeed * math.cos(alpha), airspeed * math.sin(alpha)
     x[QUAT:QUAT + 4] = euler_to_quat_py(0.0, alpha, 0.0)
-    out, dcm, buf, zeros = np.zeros(N_STATE), np.zeros((3, 3)), np.zeros(32), np.zeros(3)
+    out, dcm, coef, wrench = np.zeros(N_STATE), np.zeros((3, 3)), np.zeros(6), np.zeros(6)
 
     def residual(u):
         surfaces = np.array([u[0], 0.0, 0.0, u[1]])
-        airframe_derivative(0.0, x, (af, surfaces, u[2] * af.thrust_mil, zeros, zeros, zeros, dcm, buf), out)
+        params = (af, surfaces, u[2] * af.thrust_mil, np.zeros(3), np.zeros(6), dcm, coef, wrench)
+        airframe_derivative(0.0, x, params, out)
         return [out[VEL] / 9.81, out[VEL + 2] / 9.81, out[10 + 1]]
 
     sol, info, ok, msg = scipy.optimize.fsolve(residual, [0.0, 0.1, 0.3], full_output=True, xtol=1e-12)
@@ -53,14 +54,17 @@ def solve_level_trim(af: AirframeModel, airspeed: float, alpha: float) -> np.nda
     return cmd
 
 
+def _stride(case: dict, key: str) -> int:
+    """Physics steps per interval `key` of a scenario case (at least one)."""
+    return max(1, round(case[key] / case["dt_s"]))
+
+
 def _start_environment(model: SimModel, st: SimState, seed: int) -> None:
     """Seed the random streams and put every random process in its stationary distribution."""
     st.rng[:] = seed_streams(seed, N_STREAMS)
     init = np.random.default_rng(seed)
     if model.deck.enabled:
         st.deck_x[:] = stationary_start(model.deck, init.standard_normal((6, 2)))
-        st.motion[:6] = model.deck.gain * st.deck_x[:, 0]
-        st.motion[6:] = model.deck.gain * st.deck_x[:, 1]
     st.wake_x[:6] = init.standard_normal(6)
     st.wake_x[6] = init.uniform(0.0, 2.0 * math.pi)
     observe(model, st)
@@ -73,7 +77,7 @@ def _place(st: SimState, af: AirframeModel, hook_n: np.ndarray, airspeed: float,
     """Aircraft with its hook point at hook_n, flying at airspeed along its heading."""
     q = euler_to_quat_py(roll, pitch, heading)
     dcm = np.zeros((3, 3))
-    quat_to_dcm(q, dcm)
+    quat_to_dcm(q, 0, dcm)
     st.x[:3] = hook_n - dcm @ af.hook_point
     st.x[QUAT:QUAT + 4] = q
     gamma = pitch - alpha
@@ -89,11 +93,12 @@ def build_approach(cfg: Config) -> Sim:
     carrier = build_carrier(cfg.carrier, cfg.environment)
     v, alpha = sc["airspeed_mps"], math.radians(sc["alpha_deg"])
     beam = beam_angle(v, math.radians(sc["glide_slope_deg"]), carrier.wod_along_axis)
+    env_stride = _stride(sc, "environment_interval_s")
     model = SimModel(
-        airframe=af, carrier=carrier, deck=build_deck_motion(cfg.environment, sc["dt_s"]),
+        airframe=af, carrier=carrier, deck=build_deck_motion(cfg.environment, env_stride * sc["dt_s"]),
         wake=build_air_wake(cfg.environment), dt=sc["dt_s"], with_carrier=True,
         threshold=sc["engagement_threshold_m"], beam_tan=math.tan(beam),
-        level_height=sc["start_height_m"], log_stride=max(1, round(sc["log_interval_s"] / sc["dt_s"])),
+        level_height=sc["start_height_m"], log_stride=_stride(sc, "log_interval_s"), env_stride=env_stride,
     )
     trim = solve_level_trim(af, v, alpha)
     st = new_state()
@@ -120,7 +125,7 @@ def build_approach(cfg: Config) -> Sim:
     _start_environment(model, st, cfg.environment["seed"])
     law = build_law(cfg, trim, alpha, v, level_height=sc["start_height_m"], beam_tan=math.tan(beam),
                     glide_path=True, lineup=True, lock=True)
-    return Sim(model, st, law, new_law_state(trim))
+    return Sim(model, st, law, new_law_state())
 
 
 def build_trim_case(cfg: Config) -> Sim:
@@ -133,10 +138,11 @@ def build_trim_case(cfg: Config) -> Sim:
     carrier = build_carrier(calm.carrier, calm.environment)._replace(speed=0.0, ambient_wind=np.zeros(3))
     v, alpha = sc["airspeed_mps"], math.radians(sc["alpha_deg"])
     trim = solve_level_trim(af, v, alpha)
+    env_stride = _stride(sc, "environment_interval_s")
     model = SimModel(
-        airframe=af, carrier=carrier, deck=build_deck_motion(calm.environment, sc["dt_s"]),
+        airframe=af, carrier=carrier, deck=build_deck_motion(calm.environment, env_stride * sc["dt_s"]),
         wake=build_air_wake(calm.environment), dt=sc["dt_s"], with_carrier=False, threshold=-1.0,
-        beam_tan=0.0, level_height=0.0, log_stride=max(1, round(sc["log_interval_s"] / sc["dt_s"])),
+        beam_tan=0.0, level_height=0.0, log_stride=_stride(sc, "log_interval_s"), env_stride=env_stride,
     )
     st = new_state()
     roll, pitch = math.radians(sc["roll_deg"]), math.radians(sc["pitch_deg"])
@@ -150,4 +156,4 @@ def build_trim_case(cfg: Config) -> Sim:
     _start_environment(model, st, cfg.environment["seed"])
     law = build_law(cfg, trim, alpha, v, level_height=hook_alt, beam_tan=0.0, glide_path=False,
                     lineup=False, lock=False)
-    return Sim(model, st, law, new_law_state(trim))
+    return Sim(model, st, law, new_law_state())

@@ -13,7 +13,7 @@ PHASE_LEVEL, PHASE_DESCENT, PHASE_THRESHOLD, PHASE_GROUND, PHASE_STOPPED = 0, 1,
 PHASE_NAMES = ("level", "descent", "threshold", "ground", "stopped")
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def update_phase(phase, obs, beam_tan, level_height, threshold, with_carrier):
     """Next phase from the observation (phases only move forward)."""
     if not with_carrier or phase >= PHASE_THRESHOLD:

@@ -16,7 +16,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..airframe.dynamics import B_FORCE, B_MOMENT, B_VAIR, BUF_LEN, airframe_rk4_step, airframe_wrench
+from ..airframe.dynamics import airframe_rk4_step, airframe_wrench
 from ..airframe.aero import air_angles
 from ..airframe.model import AirframeModel
 from ..airframe.propulsion import actuate, spool
@@ -59,6 +59,7 @@ class SimModel(NamedTuple):
     beam_tan: float         # glide-path slope, for the phase logic
     level_height: float     # m, hook height above the aim point in level flight
     log_stride: int         # physics steps per log row
+    env_stride: int         # physics steps per update of the deck motion and the air wake
 
 
 class SimState(NamedTuple):
@@ -71,7 +72,11 @@ class SimState(NamedTuple):
     wind_n: np.ndarray      # (3,) air velocity NED m/s at the aircraft
     wake: np.ndarray        # (3,) wake components u, v, w (landing-axis frame)
     deck_x: np.ndarray      # (6, 2) deck-motion filter states
-    motion: np.ndarray      # (12,) deck-motion displacements and rates
+    motion: np.ndarray      # (12,) deck-motion displacements and rates at t
+    motion_held: np.ndarray  # (12,) the same at the last environment update, t_env
+    t_env: np.ndarray       # (1,) s
+    steps: np.ndarray       # (1,) int64 physics steps taken
+    hook_deck: np.ndarray   # (3,) hook point: x from the ramp along the landing axis, y, height [m]
     wake_x: np.ndarray      # (N_WAKE_STATE,)
     rng: np.ndarray         # (N_STREAMS,) uint64
     ship_pos: np.ndarray    # (3,) NED
@@ -79,11 +84,11 @@ class SimState(NamedTuple):
     ship_omega: np.ndarray  # (3,)
     ship_dcm: np.ndarray    # (3, 3) ship -> NED
     ship_quat: np.ndarray   # (4,) scratch
-    f_ext: np.ndarray       # (3,) external force, body N: the ground-loads seam
-    m_ext: np.ndarray       # (3,) external moment, body N m
-    rk_work: np.ndarray     # (5, 13)
+    ext: np.ndarray         # (6,) external force [N] and moment [N m], body: the ground-loads seam
+    rk_work: tuple          # (k1, k2, k3, k4, xt), each (13,)
     dcm: np.ndarray         # (3, 3) scratch
-    buf: np.ndarray         # (BUF_LEN,) scratch
+    coef: np.ndarray        # (6,) scratch: aerodynamic coefficients
+    wrench: np.ndarray      # (6,) scratch: aerodynamic + thrust wrench
     vec: np.ndarray         # (12,) scratch
     phase: np.ndarray       # (1,) PHASE_*
     events: np.ndarray      # (4,) t_capture, ramp clearance, hook x from ramp at threshold, unused
@@ -93,16 +98,17 @@ def new_state() -> SimState:
     return SimState(
         t=np.zeros(1), x=np.zeros(N_STATE), surfaces=np.zeros(4), thrust=np.zeros(1),
         cmd=np.zeros(N_CMD), obs=np.zeros(N_OBS), wind_n=np.zeros(3), wake=np.zeros(3),
-        deck_x=np.zeros((6, 2)), motion=np.zeros(12), wake_x=np.zeros(N_WAKE_STATE),
+        deck_x=np.zeros((6, 2)), motion=np.zeros(12), motion_held=np.zeros(12), t_env=np.zeros(1),
+        steps=np.zeros(1, dtype=np.int64), hook_deck=np.zeros(3), wake_x=np.zeros(N_WAKE_STATE),
         rng=np.zeros(N_STREAMS, dtype=np.uint64), ship_pos=np.zeros(3), ship_vel=np.zeros(3),
-        ship_omega=np.zeros(3), ship_dcm=np.eye(3), ship_quat=np.zeros(4), f_ext=np.zeros(3),
-        m_ext=np.zeros(3), rk_work=np.zeros((5, N_STATE)), dcm=np.zeros((3, 3)),
-        buf=np.zeros(BUF_LEN), vec=np.zeros(12), phase=np.zeros(1),
+        ship_omega=np.zeros(3), ship_dcm=np.eye(3), ship_quat=np.zeros(4), ext=np.zeros(6),
+        rk_work=tuple(np.zeros(N_STATE) for _ in range(5)), dcm=np.zeros((3, 3)),
+        coef=np.zeros(6), wrench=np.zeros(6), vec=np.zeros(12), phase=np.zeros(1),
         events=np.full(4, np.nan),
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _landing_axis(model):
     """(north, east) of the level landing axis on the ship's mean heading: the glide path and the
     line-up reference are stabilised against the ship's rotations, like an optical landing system."""
@@ -110,16 +116,28 @@ def _landing_axis(model):
     return math.cos(psi), math.sin(psi)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def update_environment(model, st):
-    """Ship kinematics at st.t and the air (ambient wind + wake) at the aircraft."""
+    """Ship kinematics at st.t and the air (ambient wind + wake) at the aircraft.
+
+    Every env_stride steps the deck-motion filters and the wake processes advance by env_stride dt;
+    in between, the deck motion is extrapolated with its rates and the wake is held.
+    """
+    ex, ey = _landing_axis(model)
+    if st.steps[0] % model.env_stride == 0:
+        dt_env = model.env_stride * model.dt
+        deck_motion_step(model.deck, st.deck_x, st.rng, 0, st.motion_held)
+        st.t_env[0] = st.t[0]
+        x_m = (st.x[0] - st.ship_pos[0]) * ex + (st.x[1] - st.ship_pos[1]) * ey
+        if not model.with_carrier:
+            x_m = -FAR_RANGE_M
+        air_wake_step(model.wake, st.wake_x, st.rng, 6, x_m, st.obs[OBS_AIRSPEED], st.t[0], dt_env, st.wake)
+    since = st.t[0] - st.t_env[0]
+    for i in range(6):
+        st.motion[i] = st.motion_held[i] + st.motion_held[6 + i] * since
+        st.motion[6 + i] = st.motion_held[6 + i]
     ship_kinematics(model.carrier, st.motion, st.t[0], st.ship_pos, st.ship_vel, st.ship_omega,
                     st.ship_dcm, st.ship_quat)
-    ex, ey = _landing_axis(model)
-    x_m = (st.x[0] - st.ship_pos[0]) * ex + (st.x[1] - st.ship_pos[1]) * ey
-    if not model.with_carrier:
-        x_m = -FAR_RANGE_M
-    air_wake_step(model.wake, st.wake_x, st.rng, 6, x_m, st.obs[OBS_AIRSPEED], st.t[0], model.dt, st.wake)
     u, v, w = st.wake[0], st.wake[1], st.wake[2]
     amb = model.carrier.ambient_wind
     st.wind_n[0] = amb[0] - u * ex - v * ey
@@ -127,15 +145,15 @@ def update_environment(model, st):
     st.wind_n[2] = amb[2] - w
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def observe(model, st):
     """Refresh st.obs from the airframe and ship state at st.t."""
     x, obs, dcm, vec = st.x, st.obs, st.dcm, st.vec
-    quat_to_dcm(x[QUAT:QUAT + 4], dcm)
+    quat_to_dcm(x, QUAT, dcm)
     for i in range(3):  # air-relative velocity, body frame
         vec[i] = x[VEL + i] - (dcm[0, i] * st.wind_n[0] + dcm[1, i] * st.wind_n[1] + dcm[2, i] * st.wind_n[2])
-    speed, alpha, beta = air_angles(vec[0:3])
-    phi, theta, psi = quat_to_euler(x[QUAT:QUAT + 4])
+    speed, alpha, beta = air_angles(vec[0], vec[1], vec[2])
+    phi, theta, psi = quat_to_euler(x, QUAT)
     obs[OBS_TIME], obs[OBS_AIRSPEED], obs[OBS_ALPHA], obs[OBS_BETA] = st.t[0], speed, alpha, beta
     obs[OBS_ROLL], obs[OBS_PITCH], obs[OBS_YAW] = phi, theta, psi
     obs[OBS_P], obs[OBS_Q], obs[OBS_R] = x[RATE], x[RATE + 1], x[RATE + 2]
@@ -157,7 +175,8 @@ def observe(model, st):
         obs[OBS_LATERAL] = obs[OBS_LATERAL_RATE] = 0.0
         return
     c = model.carrier
-    _, _, height = landing_frame_point(c, st.ship_pos, st.ship_dcm, vec[3:6])
+    xl, yl, height = landing_frame_point(c, st.ship_pos, st.ship_dcm, vec[3], vec[4], vec[5])
+    st.hook_deck[0], st.hook_deck[1], st.hook_deck[2] = xl, yl, height
     obs[OBS_HOOK_HEIGHT] = height
     # Aim point on the deck, its velocity, and the hook relative to it in the level landing frame.
     ca, sa = math.cos(c.angled), math.sin(c.angled)
@@ -182,19 +201,7 @@ def observe(model, st):
     obs[OBS_AIM_HEIGHT_RATE] = -dv2
 
 
-@njit(cache=True)
-def hook_from_ramp(model, st):
-    """Hook point's distance along the landing axis from the ramp [m] (negative: short of the deck)."""
-    r, dcm, x = model.airframe.hook_point, st.dcm, st.x
-    p0 = x[0] + dcm[0, 0] * r[0] + dcm[0, 1] * r[1] + dcm[0, 2] * r[2]
-    p1 = x[1] + dcm[1, 0] * r[0] + dcm[1, 1] * r[1] + dcm[1, 2] * r[2]
-    p2 = x[2] + dcm[2, 0] * r[0] + dcm[2, 1] * r[1] + dcm[2, 2] * r[2]
-    st.vec[0], st.vec[1], st.vec[2] = p0, p1, p2
-    xl, _, _ = landing_frame_point(model.carrier, st.ship_pos, st.ship_dcm, st.vec[0:3])
-    return xl
-
-
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def plant_step(model, st):
     """Advance the plant by one physics step with the commands in st.cmd."""
     dt, af = model.dt, model.airframe
@@ -203,10 +210,10 @@ def plant_step(model, st):
                                  af.surface_rate[i], af.surface_tau[i], dt)
     throttle = min(af.throttle_hi, max(af.throttle_lo, st.cmd[CMD_THROTTLE]))
     st.thrust[0] = spool(st.thrust[0], throttle, af.thrust_mil, af.spool_tau, dt)
-    params = (af, st.surfaces, st.thrust[0], st.wind_n, st.f_ext, st.m_ext, st.dcm, st.buf)
+    params = (af, st.surfaces, st.thrust[0], st.wind_n, st.ext, st.dcm, st.coef, st.wrench)
     airframe_rk4_step(st.t[0], st.x, dt, params, st.rk_work)
     st.t[0] += dt
-    deck_motion_step(model.deck, st.deck_x, st.rng, 0, st.motion)
+    st.steps[0] += 1
     update_environment(model, st)
     observe(model, st)
 
@@ -226,16 +233,27 @@ def log_row(model, st, out):
     out[20], out[21] = st.cmd[CMD_THROTTLE], st.thrust[0]
     out[22], out[23], out[24] = obs[OBS_HOOK_HEIGHT], obs[OBS_AIM_HEIGHT], obs[OBS_RANGE]
     out[25], out[26], out[27] = obs[OBS_LATERAL], obs[OBS_CLIMB_RATE], obs[OBS_RANGE_RATE]
-    airframe_wrench(model.airframe, x, st.surfaces, st.thrust[0], st.wind_n, st.dcm, st.buf)
+    airframe_wrench(model.airframe, x, st.surfaces, st.thrust[0], st.wind_n, st.dcm, st.coef, st.wrench)
+    for i in range(6):
+        out[28 + i] = st.wrench[i]
     for i in range(3):
-        out[28 + i] = st.buf[B_FORCE + i]
-        out[31 + i] = st.buf[B_MOMENT + i]
         out[34 + i] = st.wake[i]
     out[37], out[38], out[39] = st.motion[2], st.motion[4], st.motion[3]
-    dcm, va = st.dcm, st.buf[B_VAIR:B_VAIR + 3]
-    down_air = dcm[2, 0] * va[0] + dcm[2, 1] * va[1] + dcm[2, 2] * va[2]
+    dcm, wn = st.dcm, st.wind_n
+    down_air = 0.0  # vertical air-relative velocity, NED
+    for i in range(3):
+        down_air += dcm[2, i] * x[VEL + i]
+    down_air -= wn[2]
     out[40] = math.asin(min(1.0, max(-1.0, -down_air / max(obs[OBS_AIRSPEED], 1e-9))))
     out[41] = st.phase[0]
+
+
+@njit(cache=True, inline="always")
+def _finite(x):
+    for v in x:
+        if not math.isfinite(v):
+            return False
+    return True
 
 
 @njit(cache=True)
@@ -245,14 +263,14 @@ def run_batch(model, st, law, law_st, n_steps, log):
     Returns (steps taken, log rows written, finite): finite is False if the state blew up.
     """
     rows = 0
-    prev_x = hook_from_ramp(model, st)
+    prev_x = st.hook_deck[0]
     for k in range(n_steps):
         if k % model.log_stride == 0 and rows < log.shape[0]:
             log_row(model, st, log[rows])
             rows += 1
         law_step(law, law_st, st.obs, model.dt, st.cmd)
         plant_step(model, st)
-        if not np.all(np.isfinite(st.x)):
+        if not _finite(st.x):
             return k + 1, rows, False
         phase = update_phase(st.phase[0], st.obs, model.beam_tan, model.level_height,
                              model.threshold, model.with_carrier)
@@ -260,7 +278,7 @@ def run_batch(model, st, law, law_st, n_steps, log):
             st.events[0] = st.t[0]
         st.phase[0] = phase
         if model.with_carrier:
-            x_hook = hook_from_ramp(model, st)
+            x_hook = st.hook_deck[0]
             if prev_x < 0.0 <= x_hook:
                 st.events[1] = st.obs[OBS_HOOK_HEIGHT]
             prev_x = x_hook

@@ -1,0 +1,191 @@
+"""The `tailhook` command: one subcommand per job, a human summary by default, `--json` for scripts."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import sys
+import time
+from pathlib import Path
+
+from .config import SECTIONS, Config, ConfigError, load_config
+
+
+def _config_args(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("configuration")
+    g.add_argument("--config", metavar="DIR", help="directory whose aircraft/control/carrier/environment/"
+                   "scenario .toml files replace the shipped ones")
+    for name in SECTIONS:
+        g.add_argument(f"--{name}", metavar="FILE", help=f"{name} TOML file (wins over --config)")
+    g.add_argument("--seed", type=int, help="random seed of the environment (deck motion, air wake)")
+    g.add_argument("--no-wake", action="store_true", help="switch the carrier air wake off")
+    g.add_argument("--no-deck-motion", action="store_true", help="switch the deck motion off")
+
+
+def _load(args: argparse.Namespace) -> Config:
+    cfg = load_config(args.config, **{n: getattr(args, n) for n in SECTIONS})
+    if args.seed is not None:
+        cfg = cfg.with_value("environment", "seed", args.seed)
+    if args.no_wake:
+        cfg = cfg.with_value("environment", "air_wake.enabled", False)
+    if args.no_deck_motion:
+        cfg = cfg.with_value("environment", "deck_motion.enabled", False)
+    return cfg
+
+
+def _plots_dir(value: str | None) -> Path | None:
+    if value is None:
+        return None
+    d = Path(value)
+    d.mkdir(parents=True, exist_ok=True)
+    return d
+
+
+def _emit(args, summary: dict, human: str) -> None:
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(human)
+
+
+def cmd_trim(args) -> int:
+    from .scenario.runs import run_trim
+
+    res = run_trim(_load(args))
+    s, f = res.summary, res.summary["final"]
+    plots = _plots_dir(args.plots)
+    if plots:
+        from .plots import trim_figure
+
+        s["plots"] = [str(p) for p in trim_figure(res.log, plots)]
+    conv = f"converged after {s['t_converge_s']:.2f} s" if s["converged"] else "did NOT converge"
+    _emit(args, s, (
+        f"trim: {conv}\n"
+        f"  final: airspeed {f['airspeed_mps']:.2f} m/s, roll {f['roll_deg']:.3f} deg, pitch {f['pitch_deg']:.2f} deg,\n"
+        f"         p/q/r {f['p_dps']:.3f}/{f['q_dps']:.3f}/{f['r_dps']:.3f} deg/s, climb {f['climb_rate_mps']:.3f} m/s\n"
+        f"  {s['sim_s']:.1f} s simulated in {s['wall_s']:.2f} s"))
+    return 0 if s["converged"] else 1
+
+
+def _approach_text(s: dict) -> str:
+    a = s["approach"]
+    if not s["reached_threshold"]:
+        return "approach: the engagement threshold was NOT reached"
+    return (
+        f"approach (stabilised descent): airspeed {a['airspeed_mps']:.2f} m/s, sink rate {a['sink_rate_mps']:.2f} m/s,\n"
+        f"  glide {a['glide_deg']:.2f} deg (air mass; deck-frame beam {s['deck_glide_slope_deg']:.2f} deg), "
+        f"alpha {a['aoa_deg']:.2f} deg, pitch {a['pitch_deg']:.2f} deg\n"
+        f"engagement threshold at t = {s['t_threshold_s']:.2f} s: hook {s['hook_to_ramp_m']:.3f} m above the deck, "
+        f"{s['threshold_x_from_ramp_m']:.1f} m past the ramp, {s['threshold_lateral_m']:+.2f} m off the centreline;\n"
+        f"  hook cleared the ramp by {s['ramp_clearance_m']:.2f} m\n"
+        f"  {s['sim_s']:.2f} s simulated in {s['wall_s']:.2f} s (the ground models are not built yet: the run ends here)")
+
+
+def cmd_fly(args) -> int:
+    from .scenario.runs import run_approach
+
+    cfg = _load(args)
+    if args.seeds:
+        return _fly_seeds(args, cfg)
+    res = run_approach(cfg)
+    s = res.summary
+    plots = _plots_dir(args.plots)
+    if plots:
+        from .plots import approach_figures
+
+        s["plots"] = [str(p) for p in approach_figures(res.log, res.beam_tan, plots)]
+    _emit(args, s, _approach_text(s))
+    return 0 if s["reached_threshold"] else 1
+
+
+def _spread(values: list[float]) -> dict:
+    return {"mean": statistics.fmean(values), "std": statistics.pstdev(values),
+            "min": min(values), "max": max(values)}
+
+
+def _fly_seeds(args, cfg: Config) -> int:
+    from .scenario.runs import run_approach
+
+    base = cfg.environment["seed"]
+    runs = []
+    for i in range(args.seeds):
+        runs.append(run_approach(cfg.with_value("environment", "seed", base + i)).summary)
+        print(f"\rseed {i + 1}/{args.seeds}", end="", file=sys.stderr, flush=True)
+    print(file=sys.stderr)
+    ok = [r for r in runs if r["reached_threshold"]]
+    keys = ("ramp_clearance_m", "threshold_x_from_ramp_m", "threshold_lateral_m", "t_threshold_s")
+    s = {"seeds": [base, base + args.seeds - 1], "reached": len(ok), "runs": len(runs),
+         **{k: _spread([r[k] for r in ok]) for k in keys if ok},
+         "sink_rate_mps": _spread([r["approach"]["sink_rate_mps"] for r in ok]) if ok else None}
+    lines = [f"{len(ok)}/{len(runs)} approaches reached the engagement threshold (seeds {base}..{base + args.seeds - 1})"]
+    for k in keys:
+        if k in s:
+            d = s[k]
+            lines.append(f"  {k}: mean {d['mean']:.2f}, std {d['std']:.2f}, range [{d['min']:.2f}, {d['max']:.2f}]")
+    _emit(args, s, "\n".join(lines))
+    return 0 if len(ok) == len(runs) else 1
+
+
+def cmd_bench(args) -> int:
+    from .scenario.runs import run_approach
+
+    if args.name != "approach":
+        raise ConfigError(f"unknown benchmark {args.name!r}; available: approach")
+    cfg = _load(args)
+    run_approach(cfg)  # compile and warm up
+    rtf, step_us = [], []
+    for i in range(args.repeats):
+        s = run_approach(cfg).summary
+        rtf.append(s["sim_s"] / s["wall_s"])
+        step_us.append(s["wall_s"] / s["sim_s"] * cfg.scenario["approach"]["dt_s"] * 1e6)
+        print(f"\rrepeat {i + 1}/{args.repeats}", end="", file=sys.stderr, flush=True)
+    print(file=sys.stderr)
+    out = {"benchmark": "approach", "realtime_factor": statistics.median(rtf),
+           "realtime_factor_min": min(rtf), "realtime_factor_max": max(rtf),
+           "step_us_median": statistics.median(step_us), "sim_s": s["sim_s"],
+           "dt_s": cfg.scenario["approach"]["dt_s"], "repeats": args.repeats}
+    _emit(args, out, (
+        f"approach, {out['sim_s']:.1f} s at dt {out['dt_s'] * 1e3:g} ms, {args.repeats} repeats: real-time factor "
+        f"{out['realtime_factor']:.0f} (min {out['realtime_factor_min']:.0f}, max {out['realtime_factor_max']:.0f}), "
+        f"{out['step_us_median']:.2f} us per physics step"))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="tailhook", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    t = sub.add_parser("trim", help="the paper's trim case: from 67 m/s, pitch 5.5 deg, roll 7 deg to level flight")
+    f = sub.add_parser("fly", help="the default scenario: level flight, glide path, engagement threshold")
+    f.add_argument("--seeds", type=int, metavar="N", help="fly N seeds (from the configured one) and report "
+                   "the dispersion at the threshold")
+    b = sub.add_parser("bench", help="benchmarks: approach (real-time factor of the batch approach)")
+    b.add_argument("name", metavar="NAME", help="benchmark name: approach")
+    b.add_argument("--repeats", type=int, default=5, metavar="N", help="timed repeats after a warm-up (default 5)")
+    for sp in (t, f, b):
+        _config_args(sp)
+        sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    for sp in (t, f):
+        sp.add_argument("--plots", metavar="DIR", help="write PNG time histories into DIR")
+    t.set_defaults(run=cmd_trim)
+    f.set_defaults(run=cmd_fly)
+    b.set_defaults(run=cmd_bench)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    for name in ("seeds", "repeats"):
+        if getattr(args, name, None) is not None and getattr(args, name) < 1:
+            print(f"tailhook: error: --{name} must be at least 1", file=sys.stderr)
+            return 2
+    try:
+        return args.run(args)
+    except ConfigError as exc:
+        print(f"tailhook: configuration error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,28 @@
+"""The commands print the JSON they promise and write the plots they are asked for."""
+
+import json
+
+from hil.cli import main
+
+
+def test_trim_json_and_plots(tmp_path, capsys):
+    assert main(["trim", "--json", "--plots", str(tmp_path)]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["converged"] is True
+    assert set(s["final"]) == {"airspeed_mps", "roll_deg", "pitch_deg", "p_dps", "q_dps", "r_dps", "climb_rate_mps"}
+    assert (tmp_path / "trim_fig8.png").stat().st_size > 10_000
+
+
+def test_fly_json_and_plots(tmp_path, capsys):
+    assert main(["fly", "--json", "--no-wake", "--no-deck-motion", "--plots", str(tmp_path)]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert set(s["approach"]) == {"airspeed_mps", "sink_rate_mps", "glide_deg", "aoa_deg", "pitch_deg"}
+    for key in ("t_threshold_s", "hook_to_ramp_m", "wall_s", "sim_s"):
+        assert isinstance(s[key], float)
+    assert {p.name for p in tmp_path.glob("*.png")} == {"approach_fig11.png", "approach_fig13.png"}
+
+
+def test_bench_approach_json(capsys):
+    assert main(["bench", "approach", "--json", "--repeats", "1", "--no-wake"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["realtime_factor"] > 0.0
