@@ -4,7 +4,7 @@ Outer loop: angle-of-attack, roll and sideslip errors -> body-rate commands. Inn
 errors -> equivalent elevator, aileron, equivalent rudder. Guidance: the hook's height error against
 the glide path (or a level height) -> DLC flap; lateral offset from the landing axis -> roll command;
 airspeed error -> throttle (autothrottle). Commands are increments on the trim commands. Once the hook
-is below the lock height, the flap and the attitude commands lock (throttle stays active).
+is below the lock height, the DLC flap locks and line-up stops (see law_step).
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from .interface import (
     OBS_AIM_HEIGHT_RATE, OBS_AIRSPEED, OBS_ALPHA, OBS_BETA, OBS_HOOK_HEIGHT, OBS_LATERAL,
     OBS_LATERAL_RATE, OBS_P, OBS_PITCH, OBS_Q, OBS_R, OBS_RANGE, OBS_RANGE_RATE, OBS_ROLL,
 )
-from .pid import N_PID_STATE, P_INT, filtered_rate, pid
+from .pid import N_PID_STATE, filtered_rate, pid
 
 G_ALPHA, G_ROLL, G_SIDESLIP, G_QRATE, G_PRATE, G_RRATE, G_PATH, G_LINEUP, G_SPEED = range(9)
 N_LOOPS = 9
@@ -38,6 +38,7 @@ class LawParams(NamedTuple):
     roll_limit: float        # rad
     path_error_limit: float  # m
     lock_height: float       # m; negative: never lock
+    lock_flap: float         # rad, flap held once locked: the trim of the steady descent
     alpha_cmd: float         # rad
     airspeed_cmd: float      # m/s
     beam_tan: float          # tan of the deck-frame glide-path angle
@@ -49,12 +50,12 @@ class LawParams(NamedTuple):
 class LawState(NamedTuple):
     pids: np.ndarray   # (9, N_PID_STATE)
     locked: np.ndarray  # (1,) 1.0 once locked near the deck
-    held: np.ndarray   # (1,) flap command held once locked
 
 
 def build_law(cfg: Config, trim: np.ndarray, alpha_cmd_rad: float, airspeed_cmd: float,
               level_height: float, beam_tan: float, glide_path: bool, lineup: bool,
-              lock: bool) -> LawParams:
+              lock_flap: float | None) -> LawParams:
+    """lock_flap: flap [rad] held below the lock height (the steady-descent trim); None: no lock."""
     c = cfg.control
     loops = [c["outer_loop"]["alpha"], c["outer_loop"]["roll"], c["outer_loop"]["sideslip"],
              c["inner_loop"]["pitch_rate"], c["inner_loop"]["roll_rate"], c["inner_loop"]["yaw_rate"],
@@ -72,14 +73,15 @@ def build_law(cfg: Config, trim: np.ndarray, alpha_cmd_rad: float, airspeed_cmd:
         trim=np.asarray(trim, dtype=np.float64).copy(),
         roll_limit=math.radians(c["guidance"]["roll_command_limit_deg"]),
         path_error_limit=c["guidance"]["path_error_limit_m"],
-        lock_height=c["guidance"]["surface_lock_hook_height_m"] if lock else -1.0,
+        lock_height=c["guidance"]["surface_lock_hook_height_m"] if lock_flap is not None else -1.0,
+        lock_flap=0.0 if lock_flap is None else lock_flap,
         alpha_cmd=alpha_cmd_rad, airspeed_cmd=airspeed_cmd, beam_tan=beam_tan,
         level_height=level_height, glide_path=glide_path, lineup=lineup,
     )
 
 
 def new_law_state() -> LawState:
-    return LawState(np.zeros((N_LOOPS, N_PID_STATE)), np.zeros(1), np.zeros(1))
+    return LawState(np.zeros((N_LOOPS, N_PID_STATE)), np.zeros(1))
 
 
 @njit(cache=True, inline="always")
@@ -108,25 +110,22 @@ def law_step(law, st, obs, dt, cmd):
     if law.lineup:
         roll_cmd = pid(law.gains, st.pids, G_LINEUP, -obs[OBS_LATERAL], -obs[OBS_LATERAL_RATE],
                        dt, -law.roll_limit, law.roll_limit)
-    # Lock near the deck (paper 2.2.4): the DLC flap freezes at the trim its loop has integrated to
-    # (feed-forward + integral, so that a gust correction in progress is not frozen in), and the
-    # attitude loops stop: the inner loops hold zero body rates, i.e. the attitude of the moment.
+    # Lock near the deck (paper 2.2.4): the DLC flap goes to the trim of the steady descent and stays
+    # there, and line-up stops (wings level); the attitude loops keep the angle of attack and the
+    # sideslip, so the aircraft flies the trimmed glide through the last metres whatever the last
+    # correction was.
     if st.locked[0] == 0.0 and obs[OBS_HOOK_HEIGHT] < law.lock_height:
         st.locked[0] = 1.0
-        st.held[0] = min(hi[CMD_FLAP], max(lo[CMD_FLAP], trim[CMD_FLAP] + law.gains[G_PATH, 1] * st.pids[G_PATH, P_INT]))
-    locked = st.locked[0] != 0.0
-    if locked:
-        flap = st.held[0]
+    if st.locked[0] != 0.0:
+        flap, roll_cmd = law.lock_flap, 0.0
     # Outer loop: attitude errors -> rate commands.
     ql, pl, rl = law.rate_limits[0], law.rate_limits[1], law.rate_limits[2]
-    q_cmd, p_cmd, r_cmd = 0.0, 0.0, 0.0
-    if not locked:
-        q_cmd = _loop(law, st, G_ALPHA, law.alpha_cmd - obs[OBS_ALPHA], dt, -ql, ql)
-        p_cmd = _loop(law, st, G_ROLL, roll_cmd - obs[OBS_ROLL], dt, -pl, pl)
-        speed = max(obs[OBS_AIRSPEED], 1.0)
-        turn = GRAVITY_MPS2 * math.sin(obs[OBS_ROLL]) * math.cos(obs[OBS_PITCH]) / speed
-        r_cmd = -_loop(law, st, G_SIDESLIP, -obs[OBS_BETA], dt, -rl, rl) + turn
-        r_cmd = min(rl, max(-rl, r_cmd))
+    q_cmd = _loop(law, st, G_ALPHA, law.alpha_cmd - obs[OBS_ALPHA], dt, -ql, ql)
+    p_cmd = _loop(law, st, G_ROLL, roll_cmd - obs[OBS_ROLL], dt, -pl, pl)
+    speed = max(obs[OBS_AIRSPEED], 1.0)
+    turn = GRAVITY_MPS2 * math.sin(obs[OBS_ROLL]) * math.cos(obs[OBS_PITCH]) / speed
+    r_cmd = -_loop(law, st, G_SIDESLIP, -obs[OBS_BETA], dt, -rl, rl) + turn
+    r_cmd = min(rl, max(-rl, r_cmd))
     # Inner loop: rate errors -> surfaces (positive elevator is trailing edge down: nose down).
     elevator = trim[CMD_ELEVATOR] - _loop(law, st, G_QRATE, q_cmd - obs[OBS_Q], dt,
                                           trim[CMD_ELEVATOR] - hi[CMD_ELEVATOR],

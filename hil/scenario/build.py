@@ -29,12 +29,13 @@ class Sim(NamedTuple):
     law_state: LawState
 
 
-def solve_level_trim(af: AirframeModel, airspeed: float, alpha: float) -> np.ndarray:
-    """Commands (N_CMD) for steady, wings-level, level flight in still air at airspeed and alpha:
-    elevator, flap and throttle such that the body accelerations u', w', q' vanish."""
+def solve_level_trim(af: AirframeModel, airspeed: float, alpha: float, gamma: float = 0.0) -> np.ndarray:
+    """Commands (N_CMD) for steady, wings-level flight in still air at airspeed, alpha and flight-path
+    angle gamma (rad, negative descending): elevator, flap and throttle such that the body
+    accelerations u', w', q' vanish."""
     x = np.zeros(N_STATE)
     x[VEL], x[VEL + 2] = airspeed * math.cos(alpha), airspeed * math.sin(alpha)
-    x[QUAT:QUAT + 4] = euler_to_quat_py(0.0, alpha, 0.0)
+    x[QUAT:QUAT + 4] = euler_to_quat_py(0.0, alpha + gamma, 0.0)
     out, dcm, coef, wrench = np.zeros(N_STATE), np.zeros((3, 3)), np.zeros(6), np.zeros(6)
 
     def residual(u):
@@ -45,12 +46,13 @@ def solve_level_trim(af: AirframeModel, airspeed: float, alpha: float) -> np.nda
 
     sol, info, ok, msg = scipy.optimize.fsolve(residual, [0.0, 0.1, 0.3], full_output=True, xtol=1e-12)
     if ok != 1 or max(abs(np.array(residual(sol)))) > 1e-8:
-        raise RuntimeError(f"no level trim at {airspeed:.1f} m/s, alpha {math.degrees(alpha):.2f} deg: {msg}")
+        raise RuntimeError(f"no trim at {airspeed:.1f} m/s, alpha {math.degrees(alpha):.2f} deg, "
+                           f"gamma {math.degrees(gamma):.2f} deg: {msg}")
     cmd = np.zeros(N_CMD)
     cmd[CMD_ELEVATOR], cmd[CMD_FLAP], cmd[CMD_THROTTLE] = sol
     lo, hi = af.surface_lo, af.surface_hi
     if not (lo[0] <= sol[0] <= hi[0] and lo[3] <= sol[1] <= hi[3] and af.throttle_lo <= sol[2] <= af.throttle_hi):
-        raise RuntimeError(f"level trim at {airspeed:.1f} m/s needs commands outside their limits: {sol}")
+        raise RuntimeError(f"trim at {airspeed:.1f} m/s needs commands outside their limits: {sol}")
     return cmd
 
 
@@ -123,8 +125,9 @@ def build_approach(cfg: Config) -> Sim:
     st.cmd[:] = trim
     st.obs[OBS_AIRSPEED] = v
     _start_environment(model, st, cfg.environment["seed"])
+    descent = solve_level_trim(af, v, alpha, -math.radians(sc["glide_slope_deg"]))
     law = build_law(cfg, trim, alpha, v, level_height=sc["start_height_m"], beam_tan=math.tan(beam),
-                    glide_path=True, lineup=True, lock=True)
+                    glide_path=True, lineup=True, lock_flap=descent[CMD_FLAP])
     return Sim(model, st, law, new_law_state())
 
 
@@ -155,5 +158,5 @@ def build_trim_case(cfg: Config) -> Sim:
     st.obs[OBS_AIRSPEED] = v
     _start_environment(model, st, cfg.environment["seed"])
     law = build_law(cfg, trim, alpha, v, level_height=hook_alt, beam_tan=0.0, glide_path=False,
-                    lineup=False, lock=False)
+                    lineup=False, lock_flap=None)
     return Sim(model, st, law, new_law_state())
