@@ -50,20 +50,6 @@ def quat_to_euler(q, i0):
 
 
 @njit(cache=True, inline="always")
-def rotate(r, v, out):
-    """out = r @ v for a 3x3 r and a 3-vector v."""
-    for i in range(3):
-        out[i] = r[i, 0] * v[0] + r[i, 1] * v[1] + r[i, 2] * v[2]
-
-
-@njit(cache=True, inline="always")
-def rotate_t(r, v, out):
-    """out = r.T @ v for a 3x3 r and a 3-vector v."""
-    for i in range(3):
-        out[i] = r[0, i] * v[0] + r[1, i] * v[1] + r[2, i] * v[2]
-
-
-@njit(cache=True, inline="always")
 def normalize_quat(q, i0):
     """Scale q[i0:i0 + 4] to unit norm, in place."""
     n = math.sqrt(q[i0] ** 2 + q[i0 + 1] ** 2 + q[i0 + 2] ** 2 + q[i0 + 3] ** 2)
