@@ -72,7 +72,9 @@ def cmd_trim(args) -> int:
 def _approach_text(s: dict) -> str:
     a = s["approach"]
     if not s["reached_threshold"]:
-        return "approach: the engagement threshold was NOT reached"
+        return {"bolter": "approach: BOLTER -- the hook passed the end of the landing area above the threshold",
+                "timeout": "approach: the engagement threshold was NOT reached within the scenario's duration",
+                "diverged": "approach: the simulation DIVERGED (non-finite state)"}[s["outcome"]]
     return (
         f"approach (stabilised descent): airspeed {a['airspeed_mps']:.2f} m/s, sink rate {a['sink_rate_mps']:.2f} m/s,\n"
         f"  glide {a['glide_deg']:.2f} deg (air mass; deck-frame beam {s['deck_glide_slope_deg']:.2f} deg), "
@@ -97,7 +99,7 @@ def cmd_fly(args) -> int:
 
         s["plots"] = [str(p) for p in approach_figures(res.log, res.beam_tan, plots)]
     _emit(args, s, _approach_text(s))
-    return 0 if s["reached_threshold"] else 1
+    return 0 if s["outcome"] in ("threshold", "bolter") else 1
 
 
 def _spread(values: list[float]) -> dict:
@@ -116,16 +118,18 @@ def _fly_seeds(args, cfg: Config) -> int:
     print(file=sys.stderr)
     ok = [r for r in runs if r["reached_threshold"]]
     keys = ("ramp_clearance_m", "threshold_x_from_ramp_m", "threshold_lateral_m", "t_threshold_s")
-    s = {"seeds": [base, base + args.seeds - 1], "reached": len(ok), "runs": len(runs),
+    outcomes = {o: sum(r["outcome"] == o for r in runs) for o in ("threshold", "bolter", "timeout", "diverged")}
+    s = {"seeds": [base, base + args.seeds - 1], "reached": len(ok), "runs": len(runs), "outcomes": outcomes,
          **{k: _spread([r[k] for r in ok]) for k in keys if ok},
          "sink_rate_mps": _spread([r["approach"]["sink_rate_mps"] for r in ok]) if ok else None}
-    lines = [f"{len(ok)}/{len(runs)} approaches reached the engagement threshold (seeds {base}..{base + args.seeds - 1})"]
+    lines = [f"{len(ok)}/{len(runs)} approaches reached the engagement threshold (seeds {base}..{base + args.seeds - 1}); "
+             + ", ".join(f"{k} {v}" for k, v in outcomes.items())]
     for k in keys:
         if k in s:
             d = s[k]
             lines.append(f"  {k}: mean {d['mean']:.2f}, std {d['std']:.2f}, range [{d['min']:.2f}, {d['max']:.2f}]")
     _emit(args, s, "\n".join(lines))
-    return 0 if len(ok) == len(runs) else 1
+    return 0 if outcomes["diverged"] == 0 and outcomes["timeout"] == 0 else 1
 
 
 def cmd_bench(args) -> int:

@@ -55,7 +55,7 @@ def test_trim_case_converges_within_20_s():
 def test_calm_approach_matches_the_paper():
     s = run_approach(CALM).summary
     a = s["approach"]
-    assert s["reached_threshold"]
+    assert s["outcome"] == "threshold" and s["reached_threshold"]
     assert a["airspeed_mps"] == pytest.approx(70.0, abs=1.0)
     assert a["sink_rate_mps"] == pytest.approx(3.1, abs=0.3)
     assert a["glide_deg"] == pytest.approx(2.5, abs=0.2)

@@ -2,7 +2,7 @@
 
 Observation vector (float64, N_OBS), SI units, angles in rad:
   time, airspeed, alpha, beta, roll, pitch, yaw, p, q, r (body rates),
-  hook height above the deck, hook height above the glide-path aim point (level frame) and its rate,
+  hook height above the deck (above the ramp point, vertically, while aft of the ramp), hook height above the glide-path aim point (level frame) and its rate,
   range from the hook to the aim point along the landing axis (level frame, positive before it) and
   its rate, lateral offset of the hook from the landing axis (positive to starboard) and its rate,
   climb rate (earth, up positive), altitude of the centre of gravity (up positive).

@@ -39,6 +39,7 @@ class LawParams(NamedTuple):
     path_error_limit: float  # m
     lock_height: float       # m; negative: never lock
     lock_flap: float         # rad, flap held once locked: the trim of the steady descent
+    lock_throttle: float     # throttle held once locked: the trim of the steady descent
     alpha_cmd: float         # rad
     airspeed_cmd: float      # m/s
     beam_tan: float          # tan of the deck-frame glide-path angle
@@ -54,8 +55,9 @@ class LawState(NamedTuple):
 
 def build_law(cfg: Config, trim: np.ndarray, alpha_cmd_rad: float, airspeed_cmd: float,
               level_height: float, beam_tan: float, glide_path: bool, lineup: bool,
-              lock_flap: float | None) -> LawParams:
-    """lock_flap: flap [rad] held below the lock height (the steady-descent trim); None: no lock."""
+              lock: np.ndarray | None) -> LawParams:
+    """lock: commands (N_CMD) of the steady descent whose flap and throttle are held below the lock
+    height; None: no lock."""
     c = cfg.control
     loops = [c["outer_loop"]["alpha"], c["outer_loop"]["roll"], c["outer_loop"]["sideslip"],
              c["inner_loop"]["pitch_rate"], c["inner_loop"]["roll_rate"], c["inner_loop"]["yaw_rate"],
@@ -73,8 +75,9 @@ def build_law(cfg: Config, trim: np.ndarray, alpha_cmd_rad: float, airspeed_cmd:
         trim=np.asarray(trim, dtype=np.float64).copy(),
         roll_limit=math.radians(c["guidance"]["roll_command_limit_deg"]),
         path_error_limit=c["guidance"]["path_error_limit_m"],
-        lock_height=c["guidance"]["surface_lock_hook_height_m"] if lock_flap is not None else -1.0,
-        lock_flap=0.0 if lock_flap is None else lock_flap,
+        lock_height=c["guidance"]["surface_lock_hook_height_m"] if lock is not None else -1.0,
+        lock_flap=0.0 if lock is None else float(lock[CMD_FLAP]),
+        lock_throttle=0.0 if lock is None else float(lock[CMD_THROTTLE]),
         alpha_cmd=alpha_cmd_rad, airspeed_cmd=airspeed_cmd, beam_tan=beam_tan,
         level_height=level_height, glide_path=glide_path, lineup=lineup,
     )
@@ -110,10 +113,11 @@ def law_step(law, st, obs, dt, cmd):
     if law.lineup:
         roll_cmd = pid(law.gains, st.pids, G_LINEUP, -obs[OBS_LATERAL], -obs[OBS_LATERAL_RATE],
                        dt, -law.roll_limit, law.roll_limit)
-    # Lock near the deck (paper 2.2.4): the DLC flap goes to the trim of the steady descent and stays
-    # there, and line-up stops (wings level); the attitude loops keep the angle of attack and the
-    # sideslip, so the aircraft flies the trimmed glide through the last metres whatever the last
-    # correction was.
+    # Lock near the deck (paper 2.2.4): the DLC flap and the throttle go to the trim of the steady
+    # descent and stay there, and line-up stops (wings level); the attitude loops keep the angle of
+    # attack and the sideslip. With angle of attack, flap and thrust fixed, the aircraft returns to the
+    # trimmed glide whatever the last correction was (holding airspeed instead would leave the flight
+    # path neutrally stable).
     if st.locked[0] == 0.0 and obs[OBS_HOOK_HEIGHT] < law.lock_height:
         st.locked[0] = 1.0
     if st.locked[0] != 0.0:
@@ -134,8 +138,8 @@ def law_step(law, st, obs, dt, cmd):
                                         lo[CMD_AILERON] - trim[CMD_AILERON], hi[CMD_AILERON] - trim[CMD_AILERON])
     rudder = trim[CMD_RUDDER] + _loop(law, st, G_RRATE, r_cmd - obs[OBS_R], dt,
                                       lo[CMD_RUDDER] - trim[CMD_RUDDER], hi[CMD_RUDDER] - trim[CMD_RUDDER])
-    # Autothrottle.
-    throttle = trim[CMD_THROTTLE] + _loop(law, st, G_SPEED, law.airspeed_cmd - obs[OBS_AIRSPEED], dt,
+    # Autothrottle (off once locked).
+    throttle = law.lock_throttle if st.locked[0] != 0.0 else trim[CMD_THROTTLE] + _loop(law, st, G_SPEED, law.airspeed_cmd - obs[OBS_AIRSPEED], dt,
                                           lo[CMD_THROTTLE] - trim[CMD_THROTTLE],
                                           hi[CMD_THROTTLE] - trim[CMD_THROTTLE])
     cmd[CMD_ELEVATOR], cmd[CMD_AILERON], cmd[CMD_RUDDER] = elevator, aileron, rudder

@@ -25,6 +25,7 @@ class CarrierModel(NamedTuple):
     angled: float             # rad, landing axis relative to the ship's centreline
     aim_from_ramp: float      # m along the landing axis
     wires: np.ndarray         # (n,) m from the ramp along the landing axis
+    landing_length: float     # m, length of the landing area from the ramp
     ambient_wind: np.ndarray  # (3,) NED m/s: the air's velocity over the earth
     wod: float                # m/s, wind over deck speed
     wod_along_axis: float     # m/s, wind-over-deck component blowing down the landing axis
@@ -55,6 +56,7 @@ def build_carrier(carrier: dict, env: dict) -> CarrierModel:
         angled=math.radians(d["angled_deck_deg"]),
         aim_from_ramp=carrier["approach"]["aim_point_from_ramp_m"],
         wires=np.array(carrier["wires"]["distance_from_ramp_m"]),
+        landing_length=d["landing_area_length_m"],
         ambient_wind=wind, wod=env["wind_over_deck"]["speed_mps"], wod_along_axis=along,
     )
 

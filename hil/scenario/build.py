@@ -127,7 +127,7 @@ def build_approach(cfg: Config) -> Sim:
     _start_environment(model, st, cfg.environment["seed"])
     descent = solve_level_trim(af, v, alpha, -math.radians(sc["glide_slope_deg"]))
     law = build_law(cfg, trim, alpha, v, level_height=sc["start_height_m"], beam_tan=math.tan(beam),
-                    glide_path=True, lineup=True, lock_flap=descent[CMD_FLAP])
+                    glide_path=True, lineup=True, lock=descent)
     return Sim(model, st, law, new_law_state())
 
 
@@ -158,5 +158,5 @@ def build_trim_case(cfg: Config) -> Sim:
     st.obs[OBS_AIRSPEED] = v
     _start_environment(model, st, cfg.environment["seed"])
     law = build_law(cfg, trim, alpha, v, level_height=hook_alt, beam_tan=0.0, glide_path=False,
-                    lineup=False, lock_flap=None)
+                    lineup=False, lock=None)
     return Sim(model, st, law, new_law_state())

@@ -11,6 +11,7 @@ import numpy as np
 from ..config import Config
 from ..control.interface import OBS_HOOK_HEIGHT
 from .build import Sim, build_approach, build_trim_case
+from .phases import PHASE_BOLTER, PHASE_THRESHOLD
 from .simulation import LOG, N_LOG, run_batch
 
 
@@ -69,7 +70,10 @@ def run_approach(cfg: Config) -> RunResult:
     log, wall, steps, finite = _fly(sim, sc["duration_s"])
     t = log[:, LOG["t_s"]]
     t_capture, ramp_clearance, x_threshold = sim.state.events[:3]
-    reached = bool(finite and not math.isnan(x_threshold))
+    phase = int(sim.state.phase[0])
+    outcome = ("diverged" if not finite else "threshold" if phase == PHASE_THRESHOLD
+               else "bolter" if phase == PHASE_BOLTER else "timeout")
+    reached = outcome == "threshold"
     # Stabilised descent: from `stabilised_after_s` after glide-path capture to the surface lock.
     lock = cfg.control["guidance"]["surface_lock_hook_height_m"]
     window = (t >= t_capture + sc["stabilised_after_s"]) & (log[:, LOG["hook_height_m"]] > lock)
@@ -84,6 +88,7 @@ def run_approach(cfg: Config) -> RunResult:
             "aoa_deg": math.degrees(mean("alpha_rad")),
             "pitch_deg": math.degrees(mean("pitch_rad")),
         },
+        "outcome": outcome,
         "reached_threshold": reached,
         "t_threshold_s": float(sim.state.t[0]) if reached else None,
         "hook_to_ramp_m": float(sim.state.obs[OBS_HOOK_HEIGHT]) if reached else None,

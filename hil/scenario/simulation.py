@@ -31,7 +31,7 @@ from ..environment.air_wake import N_WAKE_STATE, N_WAKE_STREAMS, AirWakeModel, a
 from ..environment.carrier import CarrierModel, landing_frame_point, ship_kinematics
 from ..environment.deck_motion import DeckMotionModel, deck_motion_step
 from ..frames import quat_to_dcm, quat_to_euler
-from .phases import PHASE_DESCENT, PHASE_LEVEL, PHASE_THRESHOLD, update_phase
+from .phases import PHASE_BOLTER, PHASE_DESCENT, PHASE_LEVEL, PHASE_THRESHOLD, update_phase
 
 N_STREAMS = 6 + N_WAKE_STREAMS  # deck motion axes, then wake components
 FAR_RANGE_M = 1.0e9  # range reported when there is no carrier (open-sea trim)
@@ -91,7 +91,7 @@ class SimState(NamedTuple):
     wrench: np.ndarray      # (6,) scratch: aerodynamic + thrust wrench
     vec: np.ndarray         # (12,) scratch
     phase: np.ndarray       # (1,) PHASE_*
-    events: np.ndarray      # (4,) t_capture, ramp clearance, hook x from ramp at threshold, unused
+    events: np.ndarray      # (4,) t_capture, ramp clearance, hook x from the ramp at the end, unused
 
 
 def new_state() -> SimState:
@@ -176,6 +176,12 @@ def observe(model, st):
         return
     c = model.carrier
     xl, yl, height = landing_frame_point(c, st.ship_pos, st.ship_dcm, vec[3], vec[4], vec[5])
+    if xl < 0.0:
+        # Aft of the ramp there is no deck below the hook: its height is taken above the ramp point,
+        # vertically, so that the deck's pitch does not swing an extended deck plane far aft.
+        sd = st.ship_dcm
+        ramp_down = st.ship_pos[2] + sd[2, 0] * c.ramp[0] + sd[2, 1] * c.ramp[1] + sd[2, 2] * c.ramp[2]
+        height = ramp_down - vec[5]
     st.hook_deck[0], st.hook_deck[1], st.hook_deck[2] = xl, yl, height
     obs[OBS_HOOK_HEIGHT] = height
     # Aim point on the deck, its velocity, and the hook relative to it in the level landing frame.
@@ -258,7 +264,7 @@ def _finite(x):
 
 @njit(cache=True)
 def run_batch(model, st, law, law_st, n_steps, log):
-    """Fly with the built-in law for up to n_steps or until the engagement threshold.
+    """Fly with the built-in law for up to n_steps, until the engagement threshold or a bolter.
 
     Returns (steps taken, log rows written, finite): finite is False if the state blew up.
     """
@@ -272,8 +278,8 @@ def run_batch(model, st, law, law_st, n_steps, log):
         plant_step(model, st)
         if not _finite(st.x):
             return k + 1, rows, False
-        phase = update_phase(st.phase[0], st.obs, model.beam_tan, model.level_height,
-                             model.threshold, model.with_carrier)
+        phase = update_phase(st.phase[0], st.obs, st.hook_deck[0], model.beam_tan, model.level_height,
+                             model.threshold, model.carrier.landing_length, model.with_carrier)
         if phase == PHASE_DESCENT and st.phase[0] == PHASE_LEVEL:
             st.events[0] = st.t[0]
         st.phase[0] = phase
@@ -282,7 +288,7 @@ def run_batch(model, st, law, law_st, n_steps, log):
             if prev_x < 0.0 <= x_hook:
                 st.events[1] = st.obs[OBS_HOOK_HEIGHT]
             prev_x = x_hook
-            if phase == PHASE_THRESHOLD:
+            if phase == PHASE_THRESHOLD or phase == PHASE_BOLTER:
                 st.events[2] = x_hook
                 if rows < log.shape[0]:
                     log_row(model, st, log[rows])
