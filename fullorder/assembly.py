@@ -1,0 +1,55 @@
+"""Assembly of the internal force vector and the effective tangent over every element set (compiled)."""
+
+from numba import njit
+
+from .elements.bar import bars_assemble
+from .elements.contact import contacts_assemble
+from .elements.spring import springs_assemble
+
+
+@njit(cache=True)
+def assemble(model, st, u, v, f, matrix, ck, cc):
+    """f = internal force at (u, v); matrix += ck K + cc C (skipped when both are zero).
+
+    Element forces land in st.bar_force, st.spring_force, st.contact_force. Returns (strain energy,
+    dissipated power, power of the moving plane)."""
+    f[:] = 0.0
+    scratch, blk = st.scratch, st.blk
+    e1, p1 = bars_assemble(model, u, v, f, matrix, ck, cc, st.bar_force, scratch, blk)
+    e2, p2 = springs_assemble(model, u, v, f, matrix, ck, cc, st.spring_force, scratch, blk)
+    e3, p3, pp = contacts_assemble(model, u, v, st.plane, f, matrix, ck, cc, st.contact_force, scratch, blk)
+    return e1 + e2 + e3, p1 + p2 + p3, pp
+
+
+@njit(cache=True)
+def table_at(times, values, t, out):
+    """out[:] = row of a piecewise-linear table at time t (held beyond its ends)."""
+    n = times.shape[0]
+    if t <= times[0]:
+        out[:] = values[0]
+        return
+    if t >= times[n - 1]:
+        out[:] = values[n - 1]
+        return
+    i = 0
+    while times[i + 1] < t:
+        i += 1
+    w = (t - times[i]) / (times[i + 1] - times[i])
+    for c in range(values.shape[1]):
+        out[c] = (1.0 - w) * values[i, c] + w * values[i + 1, c]
+
+
+@njit(cache=True)
+def external_force(model, st, t, out):
+    """out = tabulated loads at t + gravity on the lumped masses + the user load st.f_user."""
+    for d in range(model.n_dof):
+        out[d] = st.f_user[d]
+    for node in range(model.x0.shape[0]):
+        for c in range(3):
+            d = model.dof[node, c]
+            out[d] += model.mass[d] * model.gravity[c]
+    nl = model.load_dofs.shape[0]
+    if nl > 0:
+        table_at(model.load_times, model.load_values, t, st.load_row)
+        for m in range(nl):
+            out[model.load_dofs[m]] += st.load_row[m]

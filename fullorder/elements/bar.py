@@ -1,0 +1,68 @@
+"""Corotational two-node bar, optionally tension-only (wire rope, purchase cables), with axial damping.
+
+Axial force N = EA (l - L0)/L0 + c (dl/dt)/L0 s. A tension-only bar carries nothing when slack
+(l <= L0) and never pushes (N >= 0); its damper engages over a small strain, s = min(1, strain /
+onset), so that the force stays continuous when a slack rope snaps taut (a Kelvin-Voigt damper would
+jump there by c (dl/dt)/L0, and Newton's method cannot converge across a jump). Energy: strain
+1/2 EA/L0 (l - L0)^2 while it carries load; dissipated power (N - N_elastic) dl/dt, which covers both
+the damper and a clamped force.
+"""
+
+from numba import njit
+
+from .common import add_block, axial_blocks, node_position, norm3
+
+
+@njit(cache=True)
+def bars_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
+    """Add the bars' internal forces to f and ck K + cc C to matrix (if ck or cc != 0).
+
+    Returns (strain energy [J], dissipated power [W]). scratch: (12,), blk: (3, 3).
+    """
+    bars = model.bars
+    strain, power = 0.0, 0.0
+    xi, xj, e, dv = scratch[0:3], scratch[3:6], scratch[6:9], scratch[9:12]
+    for k in range(bars.ea.shape[0]):
+        i, j = bars.nodes[k, 0], bars.nodes[k, 1]
+        node_position(model, u, i, xi)
+        node_position(model, u, j, xj)
+        for c in range(3):
+            e[c] = xj[c] - xi[c]
+            dv[c] = v[model.dof[j, c]] - v[model.dof[i, c]]
+        length = norm3(e)
+        for c in range(3):
+            e[c] /= length
+        l0 = bars.rest_length[k]
+        ldot = e[0] * dv[0] + e[1] * dv[1] + e[2] * dv[2]
+        stiff = bars.ea[k] / l0
+        n_el = stiff * (length - l0)
+        damp = bars.damping[k] / l0
+        k_rate = 0.0  # d(damping force)/d(length) from the engagement ramp
+        if bars.tension_only[k]:
+            ramp = (length - l0) / (l0 * bars.damping_onset[k])
+            if ramp < 1.0:
+                k_rate = damp * ldot / (l0 * bars.damping_onset[k]) if ramp > 0.0 else 0.0
+                damp *= max(ramp, 0.0)
+        n = n_el + damp * ldot
+        active = True
+        if bars.tension_only[k]:
+            if length <= l0:
+                n, n_el, active = 0.0, 0.0, False
+            elif n < 0.0:
+                n, active = 0.0, False
+        force_out[k] = n
+        if n_el != 0.0 or active:
+            strain += 0.5 * stiff * (length - l0) ** 2
+        power += (n - n_el) * ldot
+        if n == 0.0 and not active:
+            continue
+        for c in range(3):
+            f[model.dof[i, c]] -= n * e[c]
+            f[model.dof[j, c]] += n * e[c]
+        if ck != 0.0 or cc != 0.0:
+            axial_blocks(e, stiff + k_rate, n / length, damp, damp / length, dv, ck, cc, blk)
+            add_block(model, matrix, i, i, blk, 1.0)
+            add_block(model, matrix, j, j, blk, 1.0)
+            add_block(model, matrix, i, j, blk, -1.0)
+            add_block(model, matrix, j, i, blk, -1.0)
+    return strain, power

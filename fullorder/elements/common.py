@@ -1,0 +1,48 @@
+"""Shared pieces of the element kernels: node kinematics and adding 3x3 blocks to the band matrix."""
+
+import math
+
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def node_position(model, u, node, out):
+    """Current position (3) of a node: reference + translation dofs."""
+    d = model.dof[node]
+    for c in range(3):
+        out[c] = model.x0[node, c] + u[d[c]]
+
+
+@njit(cache=True, inline="always")
+def add_block(model, matrix, node_a, node_b, blk, sign):
+    """matrix[dofs(a), dofs(b)] += sign * blk (3x3), for the free dofs, in band storage."""
+    band = model.band
+    da, db = model.dof[node_a], model.dof[node_b]
+    for r in range(3):
+        pr = model.free_index[da[r]]
+        if pr < 0:
+            continue
+        for c in range(3):
+            pc = model.free_index[db[c]]
+            if pc < 0:
+                continue
+            matrix[band + pr - pc, pc] += sign * blk[r, c]
+
+
+@njit(cache=True, inline="always")
+def axial_blocks(e, k_axial, n_over_l, c_axial, geo_rate, dv, ck, cc, blk):
+    """Tangent block of a two-node axial element, ck K + cc C, into blk (3x3):
+    K = k e e^T + (N/l)(I - e e^T) + (c/L0) e [(I - e e^T) dv / l]^T ; C = c_axial e e^T.
+    geo_rate: c/(L0 l), the damping term's dependence on the direction."""
+    ed = e[0] * dv[0] + e[1] * dv[1] + e[2] * dv[2]
+    for r in range(3):
+        for c in range(3):
+            eye = 1.0 if r == c else 0.0
+            ee = e[r] * e[c]
+            k = k_axial * ee + n_over_l * (eye - ee) + geo_rate * e[r] * (dv[c] - ed * e[c])
+            blk[r, c] = ck * k + cc * c_axial * ee
+
+
+@njit(cache=True, inline="always")
+def norm3(x):
+    return math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])

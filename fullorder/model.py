@@ -1,0 +1,280 @@
+"""The frozen full-order model and its preallocated mutable state (MuJoCo's model/data split).
+
+Nodes carry 3 (translation) or 6 (translation + rotation) degrees of freedom; element sets are
+structs of arrays. A ModelBuilder collects nodes, elements, boundary conditions and loads in Python
+and `build()` freezes them into numpy arrays that the compiled kernels read. SI units; positions in
+a fixed Cartesian frame (z down for problems with a deck, but any right-handed frame works).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+import scipy.sparse
+import scipy.sparse.csgraph
+
+# Energy slots in FEState.energy.
+E_KINETIC, E_STRAIN, E_DISSIPATED, E_EXTERNAL = 0, 1, 2, 3
+N_ENERGY = 4
+
+
+class BarSet(NamedTuple):
+    """Corotational two-node bars (trusses, wire rope): axial force N = EA (l - L0)/L0 + c dl/dt / L0."""
+    nodes: np.ndarray         # (n, 2) int
+    ea: np.ndarray            # (n,) N
+    rest_length: np.ndarray   # (n,) m
+    damping: np.ndarray       # (n,) N s: axial damping coefficient c (force c * strain rate)
+    tension_only: np.ndarray  # (n,) bool: carries no compression (slack cable)
+    damping_onset: np.ndarray  # (n,) strain over which a tension-only bar's damper engages
+
+
+class SpringSet(NamedTuple):
+    """Nonlinear spring-dampers along the line between two nodes (or a node and a fixed anchor).
+
+    Force (tension positive) F = F_s(delta) + sign(ddelta) c |ddelta|^p with F_s a piecewise-linear
+    table of elongation delta = l - L0 (linear extrapolation beyond it).
+    """
+    nodes: np.ndarray         # (n, 2) int; second node -1: anchored at `anchor`
+    anchor: np.ndarray        # (n, 3) m
+    rest_length: np.ndarray   # (n,) m
+    table_x: np.ndarray       # (n, k) m, elongation grid (increasing)
+    table_f: np.ndarray       # (n, k) N
+    table_len: np.ndarray     # (n,) int, entries used
+    damping: np.ndarray       # (n,) N (s/m)^p
+    exponent: np.ndarray      # (n,) p >= 1
+
+
+class PlaneContactSet(NamedTuple):
+    """Penalty contact of nodes with one moving plane, regularised Coulomb friction."""
+    nodes: np.ndarray         # (n,) int
+    stiffness: np.ndarray     # (n,) N/m
+    damping: np.ndarray       # (n,) N s/m^2: Hunt-Crossley damping lam (force lam d dd/dt)
+    friction: np.ndarray      # (n,) Coulomb coefficient
+    slip_velocity: np.ndarray  # (n,) m/s, regularisation: full friction above about this slip speed
+    onset: np.ndarray         # (n,) m, depth over which the penalty force starts quadratically
+
+
+class FEModel(NamedTuple):
+    n_dof: int
+    x0: np.ndarray            # (n_nodes, 3) reference positions
+    dof: np.ndarray           # (n_nodes, 6) int global dof of each node component, -1 if absent
+    mass: np.ndarray          # (n_dof,) lumped mass (kg, kg m^2 for rotations)
+    free: np.ndarray          # (n_free,) int: unknown dofs
+    free_index: np.ndarray    # (n_dof,) int: position in `free` after reordering, -1 if constrained
+    band: int                 # half bandwidth of the reordered free-dof matrix
+    bars: BarSet
+    springs: SpringSet
+    contacts: PlaneContactSet
+    gravity: np.ndarray       # (3,) m/s^2
+    load_times: np.ndarray    # (nt,) s
+    load_dofs: np.ndarray     # (nl,) int
+    load_values: np.ndarray   # (nt, nl) N: piecewise-linear in time, held beyond the table
+    pres_times: np.ndarray    # (mt,) s
+    pres_dofs: np.ndarray     # (np,) int
+    pres_values: np.ndarray   # (mt, np) m: prescribed displacements, piecewise linear
+
+
+class FEState(NamedTuple):
+    t: np.ndarray             # (1,) s
+    u: np.ndarray             # (n_dof,) displacement
+    v: np.ndarray             # (n_dof,) velocity
+    a: np.ndarray             # (n_dof,) acceleration
+    f_int: np.ndarray         # (n_dof,) internal force (elastic + damping + contact) at t
+    f_ext: np.ndarray         # (n_dof,) external force at t (loads + gravity + user loads)
+    f_user: np.ndarray        # (n_dof,) user load for the step being taken (the external-load seam)
+    bar_force: np.ndarray     # (n_bars,) N axial force
+    spring_force: np.ndarray  # (n_springs,) N
+    contact_force: np.ndarray  # (n_contacts, 3) N on the node
+    plane: np.ndarray         # (9,) plane point, unit normal (pointing out of the body side), velocity
+    energy: np.ndarray        # (N_ENERGY,) J: kinetic, strain, dissipated, work of external loads
+    power: np.ndarray         # (3,) W at t: dissipated, delivered by the moving plane, by prescribed motion
+    iterations: np.ndarray    # (1,) int Newton iterations of the last step
+    residual: np.ndarray      # (1,) residual norm of the last iteration
+    # Work arrays (preallocated).
+    u_n: np.ndarray
+    v_n: np.ndarray
+    a_n: np.ndarray
+    f_int_n: np.ndarray
+    f_ext_n: np.ndarray
+    r: np.ndarray             # (n_dof,) scratch residual (line search)
+    rhs: np.ndarray           # (n_free,) reordered right-hand side / solution
+    matrix: np.ndarray        # (2 band + 1, n_free) band storage: A[band + i - j, j] = a_ij
+    load_row: np.ndarray      # (n_loads,) scratch
+    pres_row: np.ndarray      # (n_prescribed,) scratch
+    scratch: np.ndarray       # (12,) scratch for element kernels
+    blk: np.ndarray           # (3, 3) scratch for element kernels
+
+
+@dataclass
+class ModelBuilder:
+    """Collects a model in Python; `build()` returns the frozen FEModel."""
+
+    nodes: list = field(default_factory=list)
+    node_ndof: list = field(default_factory=list)
+    node_mass: list = field(default_factory=list)
+    fixed: set = field(default_factory=set)
+    bars: list = field(default_factory=list)
+    springs: list = field(default_factory=list)
+    contacts: list = field(default_factory=list)
+    loads: list = field(default_factory=list)
+    prescribed: list = field(default_factory=list)
+    gravity: tuple = (0.0, 0.0, 0.0)
+
+    def add_node(self, xyz, ndof: int = 3, mass: float = 0.0) -> int:
+        if ndof not in (3, 6):
+            raise ValueError(f"node ndof must be 3 or 6, got {ndof}")
+        self.nodes.append(np.asarray(xyz, dtype=float))
+        self.node_ndof.append(ndof)
+        self.node_mass.append(np.zeros(6))
+        self.add_mass(len(self.nodes) - 1, mass)
+        return len(self.nodes) - 1
+
+    def add_mass(self, node: int, mass: float, rotary=(0.0, 0.0, 0.0)) -> None:
+        """Lumped translational mass [kg] and rotary inertia [kg m^2] (6-dof nodes) at a node."""
+        self.node_mass[node][:3] += mass
+        self.node_mass[node][3:] += rotary
+
+    def fix(self, node: int, components=(0, 1, 2)) -> None:
+        for c in components:
+            self._check_component(node, c)
+            self.fixed.add((node, c))
+
+    def prescribe(self, node: int, component: int, times, values) -> None:
+        """Prescribed displacement of one component, piecewise linear in time [s] -> [m]."""
+        self._check_component(node, component)
+        self.prescribed.append((node, component, np.asarray(times, float), np.asarray(values, float)))
+
+    def load(self, node: int, component: int, times, values) -> None:
+        """External force [N] on one component, piecewise linear in time, held beyond the table."""
+        self._check_component(node, component)
+        self.loads.append((node, component, np.asarray(times, float), np.asarray(values, float)))
+
+    def add_bar(self, i: int, j: int, ea: float, mass_per_length: float = 0.0, damping: float = 0.0,
+                tension_only: bool = False, rest_length: float | None = None, damping_onset: float = 1e-5) -> int:
+        """Corotational bar between nodes i and j; mass lumped half to each end. EA [N], damping c [N s]
+        (axial force c x strain rate), damping_onset: strain over which a tension-only bar's damper
+        engages."""
+        if ea <= 0 or damping < 0 or mass_per_length < 0 or damping_onset <= 0:
+            raise ValueError(f"bar {len(self.bars)}: EA and damping_onset must be positive, damping and "
+                             "mass per length non-negative")
+        length = float(np.linalg.norm(self.nodes[j] - self.nodes[i]))
+        l0 = length if rest_length is None else rest_length
+        if l0 <= 0.0:
+            raise ValueError(f"bar {len(self.bars)}: rest length must be positive, got {l0}")
+        self.bars.append((i, j, ea, l0, damping, tension_only, damping_onset))
+        self.add_mass(i, 0.5 * mass_per_length * length)
+        self.add_mass(j, 0.5 * mass_per_length * length)
+        return len(self.bars) - 1
+
+    def add_spring(self, i: int, j: int | None, elongation, force, damping: float = 0.0,
+                   exponent: float = 1.0, anchor=None, rest_length: float | None = None) -> int:
+        """Spring-damper between nodes i and j (or node i and a fixed anchor point)."""
+        other = np.asarray(anchor, float) if j is None else self.nodes[j]
+        l0 = float(np.linalg.norm(other - self.nodes[i])) if rest_length is None else rest_length
+        x = np.asarray(elongation, float)
+        if x.ndim != 1 or x.size < 2 or np.any(np.diff(x) <= 0):
+            raise ValueError("spring table: elongations must be a strictly increasing list of at least 2")
+        self.springs.append((i, -1 if j is None else j, other if j is None else np.zeros(3), l0, x,
+                             np.asarray(force, float), damping, exponent))
+        return len(self.springs) - 1
+
+    def add_plane_contact(self, node: int, stiffness: float, damping: float = 0.0, friction: float = 0.0,
+                          slip_velocity: float = 0.01, onset: float = 1e-4) -> int:
+        """Contact of a node with the moving plane: penalty stiffness [N/m], Hunt-Crossley damping
+        [N s/m^2], Coulomb friction coefficient, slip speed [m/s] and onset depth [m]."""
+        if stiffness <= 0 or onset <= 0 or slip_velocity <= 0 or damping < 0 or friction < 0:
+            raise ValueError("plane contact: stiffness, onset and slip velocity must be positive, "
+                             "damping and friction non-negative")
+        self.contacts.append((node, stiffness, damping, friction, slip_velocity, onset))
+        return len(self.contacts) - 1
+
+    def _check_component(self, node: int, c: int) -> None:
+        if not 0 <= node < len(self.nodes):
+            raise ValueError(f"no node {node}")
+        if not 0 <= c < self.node_ndof[node]:
+            raise ValueError(f"node {node} has {self.node_ndof[node]} dofs, no component {c}")
+
+    def build(self) -> FEModel:
+        n_nodes = len(self.nodes)
+        dof = -np.ones((n_nodes, 6), dtype=np.int64)
+        n = 0
+        for k, nd in enumerate(self.node_ndof):
+            dof[k, :nd] = np.arange(n, n + nd)
+            n += nd
+        mass = np.zeros(n)
+        for k, m in enumerate(self.node_mass):
+            for c in range(self.node_ndof[k]):
+                mass[dof[k, c]] = m[c]
+        constrained = {int(dof[k, c]) for k, c in self.fixed} | {int(dof[k, c]) for k, c, *_ in self.prescribed}
+        free = np.array([d for d in range(n) if d not in constrained], dtype=np.int64)
+        # Connectivity graph of the free dofs, reordered by reverse Cuthill-McKee for a narrow band.
+        pairs = []
+        for i, j, *_ in self.bars:
+            pairs.append((i, j))
+        for i, j, *_ in self.springs:
+            if j >= 0:
+                pairs.append((i, j))
+        rows, cols = [], []
+        for k in range(n_nodes):
+            ds = dof[k, : self.node_ndof[k]]
+            rows += [a for a in ds for _ in ds]
+            cols += [b for _ in ds for b in ds]
+        for i, j in pairs:
+            di, dj = dof[i, : self.node_ndof[i]], dof[j, : self.node_ndof[j]]
+            rows += [a for a in di for _ in dj] + [b for _ in di for b in dj]
+            cols += [b for _ in di for b in dj] + [a for a in di for _ in dj]
+        graph = scipy.sparse.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))[free][:, free]
+        order = scipy.sparse.csgraph.reverse_cuthill_mckee(graph.tocsr(), symmetric_mode=True)
+        free = free[order]
+        free_index = -np.ones(n, dtype=np.int64)
+        free_index[free] = np.arange(free.size)
+        coo = graph[order][:, order].tocoo()
+        band = int(np.max(np.abs(coo.row - coo.col))) if coo.nnz else 0
+
+        def stack(items, k, dtype=float, shape=(0,)):
+            return np.array([it[k] for it in items], dtype=dtype) if items else np.zeros(shape, dtype)
+
+        bars = BarSet(stack(self.bars, slice(0, 2), np.int64, (0, 2)), stack(self.bars, 2), stack(self.bars, 3),
+                      stack(self.bars, 4), stack(self.bars, 5, bool), stack(self.bars, 6))
+        kmax = max([len(s[4]) for s in self.springs], default=2)
+        tx, tf = np.zeros((len(self.springs), kmax)), np.zeros((len(self.springs), kmax))
+        for m, s in enumerate(self.springs):
+            tx[m, : len(s[4])], tf[m, : len(s[5])] = s[4], s[5]
+        springs = SpringSet(stack(self.springs, slice(0, 2), np.int64, (0, 2)),
+                            np.array([s[2] for s in self.springs]).reshape(-1, 3), stack(self.springs, 3),
+                            tx, tf, np.array([len(s[4]) for s in self.springs], dtype=np.int64),
+                            stack(self.springs, 6), stack(self.springs, 7))
+        contacts = PlaneContactSet(stack(self.contacts, 0, np.int64), stack(self.contacts, 1),
+                                   stack(self.contacts, 2), stack(self.contacts, 3), stack(self.contacts, 4),
+                                   stack(self.contacts, 5))
+        load_times, load_dofs, load_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.loads])
+        pres_times, pres_dofs, pres_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.prescribed])
+        return FEModel(n, np.array(self.nodes).reshape(-1, 3), dof, mass, free, free_index, band, bars, springs,
+                       contacts, np.asarray(self.gravity, float), load_times, load_dofs, load_values,
+                       pres_times, pres_dofs, pres_values)
+
+
+def _merge_tables(items):
+    """One time grid for several piecewise-linear signals (dof, times, values)."""
+    if not items:
+        return np.zeros(1), np.zeros(0, np.int64), np.zeros((1, 0))
+    grid = np.unique(np.concatenate([t for _, t, _ in items]))
+    values = np.column_stack([np.interp(grid, t, v) for _, t, v in items])
+    return grid, np.array([d for d, _, _ in items], dtype=np.int64), values
+
+
+def new_state(model: FEModel) -> FEState:
+    n, nf = model.n_dof, model.free.size
+    z = lambda: np.zeros(n)  # noqa: E731
+    return FEState(
+        t=np.zeros(1), u=z(), v=z(), a=z(), f_int=z(), f_ext=z(), f_user=z(),
+        bar_force=np.zeros(model.bars.ea.size), spring_force=np.zeros(model.springs.damping.size),
+        contact_force=np.zeros((model.contacts.nodes.size, 3)),
+        plane=np.array([0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0]),
+        energy=np.zeros(N_ENERGY), power=np.zeros(3), iterations=np.zeros(1, np.int64), residual=np.zeros(1),
+        u_n=z(), v_n=z(), a_n=z(), f_int_n=z(), f_ext_n=z(), r=z(), rhs=np.zeros(nf),
+        matrix=np.zeros((2 * model.band + 1, nf)), load_row=np.zeros(model.load_dofs.size),
+        pres_row=np.zeros(model.pres_dofs.size), scratch=np.zeros(12), blk=np.zeros((3, 3)),
+    )

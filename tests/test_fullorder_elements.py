@@ -1,0 +1,175 @@
+"""Element verification against analytic solutions: axial and transverse wave speeds, slack cables,
+penalty contact restitution, sliding friction, and the energy balance of a damped contacting cable."""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.integrate
+
+from fullorder.integrators.generalized_alpha import newmark
+from fullorder.model import E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN, ModelBuilder, new_state
+from fullorder.solver import Solver
+
+EA, MU = 5.0e7, 5.5  # wire rope: N, kg/m (physics.md 1.3)
+
+
+def _line(n_el, length, builder=None, **bar):
+    b = builder or ModelBuilder()
+    nodes = [b.add_node([length * k / n_el, 0.0, 0.0]) for k in range(n_el + 1)]
+    for i, j in zip(nodes[:-1], nodes[1:]):
+        b.add_bar(i, j, mass_per_length=MU, **bar)
+    return b, nodes
+
+
+def test_axial_wave_speed():
+    """A step force at one end of a bar: the front reaches the middle at sqrt(EA/mu)."""
+    length, n_el, force = 100.0, 400, 1.0e4
+    b, nodes = _line(n_el, length, ea=EA)
+    for k in nodes:
+        b.fix(k, (1, 2))
+    b.fix(nodes[0], (0,))
+    b.load(nodes[-1], 0, [0.0, 1.0], [-force, -force])
+    model = b.build()
+    st = new_state(model)
+    dt = 2e-5
+    s = Solver(model, dt)
+    s.start(st)
+    probe = model.dof[nodes[n_el // 2], 0]
+    velocities = []
+    for _ in range(1200):
+        s.step(st)
+        velocities.append(st.v[probe])
+    c = math.sqrt(EA / MU)
+    v_behind = force / (MU * c)  # particle velocity behind the front
+    t = dt * (1 + np.arange(len(velocities)))
+    arrival = t[np.argmax(-np.asarray(velocities) > 0.5 * v_behind)]
+    assert (length / 2) / arrival == pytest.approx(c, rel=0.02)
+
+
+def test_taut_string_transverse_wave_speed():
+    """A string under tension T: its fundamental period 2 L / sqrt(T / mu)."""
+    length, n_el, tension = 20.0, 40, 2.0e4
+    strain = tension / EA
+    b, nodes = _line(n_el, length, ea=EA, tension_only=True, rest_length=length / n_el / (1 + strain))
+    for k in nodes:
+        b.fix(k, (2,))
+    b.fix(nodes[0], (0, 1))
+    b.fix(nodes[-1], (0, 1))
+    model = b.build()
+    st = new_state(model)
+    for k in nodes:
+        st.u[model.dof[k, 1]] = 0.01 * math.sin(math.pi * model.x0[k, 0] / length)
+    dt = 1e-3
+    s = Solver(model, dt)
+    s.start(st)
+    mid = model.dof[nodes[n_el // 2], 1]
+    h, _, _ = s.run(st, 2000, record_dofs=[mid])
+    y, t = h[:, 0], dt * np.arange(h.shape[0])
+    up = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0))
+    tc = t[up] - y[up] * dt / (y[up + 1] - y[up])
+    period = (tc[-1] - tc[0]) / (len(tc) - 1)
+    # The string's tension is EA strain at rest plus the small stretch of the mode.
+    assert 2 * length / period == pytest.approx(math.sqrt(tension / MU), rel=0.02)
+
+
+def test_slack_cable_carries_no_compression():
+    b = ModelBuilder()
+    i = b.add_node([0.0, 0.0, 0.0])
+    j = b.add_node([1.0, 0.0, 0.0], mass=1.0)
+    b.add_bar(i, j, ea=EA, tension_only=True)
+    b.fix(i)
+    b.fix(j, (1, 2))
+    model = b.build()
+    st = new_state(model)
+    st.v[model.dof[j, 0]] = -2.0  # node j moves toward i: the bar goes slack
+    s = Solver(model, 1e-3)
+    s.start(st)
+    for _ in range(100):
+        s.step(st)
+        assert st.bar_force[0] == 0.0
+    assert st.u[model.dof[j, 0]] == pytest.approx(-0.2, abs=1e-12)  # free flight, no push
+    assert st.v[model.dof[j, 0]] == pytest.approx(-2.0, abs=1e-12)
+
+
+def _drop(stiffness, damping, mass=10.0, v0=3.0, friction=0.0, vx=0.0):
+    b = ModelBuilder()
+    n = b.add_node([0.0, 0.0, -1e-9], mass=mass)  # just above the deck (z down, plane z = 0)
+    b.add_plane_contact(n, stiffness, damping, friction, slip_velocity=1e-3)
+    model = b.build()
+    st = new_state(model)
+    st.v[model.dof[n, 2]] = v0  # moving down onto the deck
+    st.v[model.dof[n, 0]] = vx
+    return model, st, n
+
+
+def test_contact_restitution_matches_the_penalty_and_damping():
+    k, c, m, v0 = 1.0e6, 4.0e4, 10.0, 3.0
+    model, st, n = _drop(k, c, m, v0)
+    dt = 2e-5
+    s = Solver(model, dt)
+    s.start(st)
+    while st.t[0] < 0.05:
+        s.step(st)
+    restitution = -st.v[model.dof[n, 2]] / v0
+    # The implied restitution: integrate the same contact law from first touch to separation.
+    d0 = 1e-4
+
+    def contact(t, y):
+        spring = 0.5 * k * y[0] ** 2 / d0 if y[0] < d0 else k * (y[0] - 0.5 * d0)
+        return [y[1], -max(0.0, spring + c * y[0] * y[1]) / m]
+
+    def leave(t, y):
+        return y[0]
+
+    leave.terminal, leave.direction = True, -1
+    sol = scipy.integrate.solve_ivp(contact, (0, 1), [0.0, v0], events=leave, rtol=1e-11, atol=1e-14,
+                                    first_step=1e-7)
+    expected = -sol.y_events[0][0][1] / v0
+    assert 0.5 < expected < 0.95
+    assert restitution == pytest.approx(expected, rel=0.01)
+
+
+def test_sliding_friction_decelerates_at_mu_g():
+    mu, g, vx = 0.3, 9.80665, 5.0
+    b = ModelBuilder(gravity=(0.0, 0.0, g))
+    n = b.add_node([0.0, 0.0, 0.0], mass=100.0)
+    b.add_plane_contact(n, 1.0e7, 1.0e6, mu, slip_velocity=1e-3)
+    model = b.build()
+    st = new_state(model)
+    st.u[model.dof[n, 2]] = 100.0 * g / 1.0e7  # resting in static equilibrium on the deck
+    st.v[model.dof[n, 0]] = vx
+    s = Solver(model, 1e-3)
+    s.start(st)
+    h, _, _ = s.run(st, 1000, record_dofs=[model.dof[n, 0]])
+    t = 1e-3 * np.arange(h.shape[0])
+    sliding = t < 1.2  # well before it stops at vx / (mu g) = 1.7 s
+    decel = -np.polyfit(t[sliding], h[sliding, 0], 2)[0] * 2.0
+    assert decel == pytest.approx(mu * g, rel=0.01)
+
+
+def test_damped_contacting_cable_energy_balance():
+    """A damped cable sags under gravity onto a moving deck with friction: kinetic + stored + dissipated
+    energy equals the work of gravity and of the moving deck, within 1 % of the input."""
+    g = 9.80665
+    b = ModelBuilder(gravity=(0.0, 0.0, g))
+    n_el, length = 30, 30.0
+    nodes = [b.add_node([length * k / n_el, 0.0, -1.0]) for k in range(n_el + 1)]
+    for i, j in zip(nodes[:-1], nodes[1:]):
+        b.add_bar(i, j, ea=EA, mass_per_length=MU, damping=2.0e4, tension_only=True,
+                  rest_length=1.02 * length / n_el)  # 2 % slack: it sags onto the deck
+    b.fix(nodes[0])
+    b.fix(nodes[-1])
+    for k in nodes[1:-1]:
+        b.add_plane_contact(k, 2.0e5, 5.0e4, 0.4, slip_velocity=0.01)
+    model = b.build()
+    st = new_state(model)
+    st.plane[:] = [0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.5, 0.0, 0.0]  # the deck slides at 0.5 m/s along x
+    s = Solver(model, 2.5e-4)
+    s.start(st)
+    _, e, _ = s.run(st, 8000)
+    inputs = e[:, E_EXTERNAL]
+    balance = e[:, E_KINETIC] + e[:, E_STRAIN] + e[:, E_DISSIPATED] - inputs - (e[0, E_KINETIC] + e[0, E_STRAIN])
+    assert np.max(np.abs(inputs)) > 100.0
+    assert e[-1, E_DISSIPATED] > 0.2 * inputs[-1]  # damping and friction really work
+    assert np.max(np.abs(balance)) < 0.01 * np.max(np.abs(inputs))
