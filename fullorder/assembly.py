@@ -21,7 +21,7 @@ def assemble(model, st, u, v, f, matrix, ck, cc):
     return e1 + e2 + e3, p1 + p2 + p3, pp
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def table_at(times, values, t, out):
     """out[:] = row of a piecewise-linear table at time t (held beyond its ends)."""
     n = times.shape[0]
@@ -39,7 +39,7 @@ def table_at(times, values, t, out):
         out[c] = (1.0 - w) * values[i, c] + w * values[i + 1, c]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def external_force(model, st, t, out):
     """out = tabulated loads at t + gravity on the lumped masses + the user load st.f_user."""
     for d in range(model.n_dof):

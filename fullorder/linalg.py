@@ -12,7 +12,7 @@ from numba import njit
 PIVOT_RATIO_MIN = 1e-13
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def band_lu_solve(a, band, rhs):
     """Factor a in place and overwrite rhs with the solution. Returns False on a collapsed pivot."""
     n = a.shape[1]

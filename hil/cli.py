@@ -132,11 +132,31 @@ def _fly_seeds(args, cfg: Config) -> int:
     return 0 if outcomes["diverged"] == 0 and outcomes["timeout"] == 0 else 1
 
 
+def _progress(done: int, total: int) -> None:
+    print(f"\rcase {done}/{total}", end="\n" if done == total else "", file=sys.stderr, flush=True)
+
+
+def _bench_fullorder(args) -> int:
+    from fullorder.bench import bench_fullorder
+
+    out = bench_fullorder(progress=_progress)
+    lines = [f"full-order cable, dt {out['dt_s'] * 1e3:g} ms, {out['steps']} steps (OpenSees: BandGeneral, same model)"]
+    for c in out["cases"]:
+        lines.append(f"  {c['dofs']:5d} dofs: {c['step_ms']:.4f} ms/step ({c['newton_iters']:.2f} Newton iterations), "
+                     f"OpenSees {c['opensees_step_ms']:.4f} ms/step ({c['opensees_newton_iters']:.2f}): "
+                     f"{c['speedup_vs_opensees']:.1f}x faster; max difference {c['max_diff_rel']:.1e} of the span")
+    lines.append(f"  time per step grows as dofs^{out['scaling_exponent']:.2f} (OpenSees: dofs^{out['opensees_scaling_exponent']:.2f})")
+    _emit(args, out, "\n".join(lines))
+    return 0
+
+
 def cmd_bench(args) -> int:
     from .scenario.runs import run_approach
 
+    if args.name == "fullorder":
+        return _bench_fullorder(args)
     if args.name != "approach":
-        raise ConfigError(f"unknown benchmark {args.name!r}; available: approach")
+        raise ConfigError(f"unknown benchmark {args.name!r}; available: approach, fullorder")
     cfg = _load(args)
     run_approach(cfg)  # compile and warm up
     rtf, step_us = [], []
@@ -164,8 +184,9 @@ def build_parser() -> argparse.ArgumentParser:
     f = sub.add_parser("fly", help="the default scenario: level flight, glide path, engagement threshold")
     f.add_argument("--seeds", type=int, metavar="N", help="fly N seeds (from the configured one) and report "
                    "the dispersion at the threshold")
-    b = sub.add_parser("bench", help="benchmarks: approach (real-time factor of the batch approach)")
-    b.add_argument("name", metavar="NAME", help="benchmark name: approach")
+    b = sub.add_parser("bench", help="benchmarks: approach (real-time factor of the batch approach), "
+                       "fullorder (FEM step time against OpenSeesPy)")
+    b.add_argument("name", metavar="NAME", choices=("approach", "fullorder"), help="approach or fullorder")
     b.add_argument("--repeats", type=int, default=5, metavar="N", help="timed repeats after a warm-up (default 5)")
     for sp in (t, f, b):
         _config_args(sp)

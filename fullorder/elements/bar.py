@@ -13,7 +13,7 @@ from numba import njit
 from .common import add_block, axial_blocks, node_position, norm3
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def bars_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
     """Add the bars' internal forces to f and ck K + cc C to matrix (if ck or cc != 0).
 

@@ -17,7 +17,7 @@ from numba import njit
 from .common import add_block, node_position
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def contacts_assemble(model, u, v, plane, f, matrix, ck, cc, force_out, scratch, blk):
     """Add contact forces to f and ck K + cc C to matrix. Returns (stored energy, dissipated power,
     power delivered by the moving plane)."""

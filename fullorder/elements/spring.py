@@ -33,7 +33,7 @@ def _table(xs, fs, n, x):
     return value, slope, sign * area
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def springs_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
     """Add the springs' internal forces to f and ck K + cc C to matrix; returns (energy, power)."""
     sp = model.springs

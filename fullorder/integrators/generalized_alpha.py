@@ -54,7 +54,7 @@ def generalized_alpha(rho_inf: float) -> Scheme:
     return Scheme(am, af, 0.25 * (1.0 - am + af) ** 2, 0.5 - am + af)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _kinematics(st, dt, beta, gamma):
     c0 = 1.0 / (beta * dt * dt)
     c1 = 1.0 / (2.0 * beta) - 1.0
@@ -63,7 +63,7 @@ def _kinematics(st, dt, beta, gamma):
         st.v[d] = st.v_n[d] + dt * ((1.0 - gamma) * st.a_n[d] + gamma * st.a[d])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _residual(model, st, scheme, dt, out):
     """Residual on the free dofs into out (reordered); returns (inf norm, force scale). The scale
     is the largest force term, and at least the force that changes a dof's momentum by its whole
@@ -82,7 +82,7 @@ def _residual(model, st, scheme, dt, out):
     return rnorm, scale
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _reaction_power(model, st):
     """Power delivered through the prescribed dofs: their reaction times their velocity."""
     p = 0.0
