@@ -4,6 +4,7 @@ from numba import njit
 
 from .elements.bar import bars_assemble
 from .elements.contact import contacts_assemble
+from .elements.segment_contact import segment_contacts_assemble
 from .elements.spring import springs_assemble
 
 
@@ -11,14 +12,16 @@ from .elements.spring import springs_assemble
 def assemble(model, st, u, v, f, matrix, ck, cc):
     """f = internal force at (u, v); matrix += ck K + cc C (skipped when both are zero).
 
-    Element forces land in st.bar_force, st.spring_force, st.contact_force. Returns (strain energy,
+    Element forces land in st.bar_force, st.spring_force, st.contact_force, st.segment_force. Returns
+    (strain energy,
     dissipated power, power of the moving plane)."""
     f[:] = 0.0
     scratch, blk = st.scratch, st.blk
     e1, p1 = bars_assemble(model, u, v, f, matrix, ck, cc, st.bar_force, scratch, blk)
     e2, p2 = springs_assemble(model, u, v, f, matrix, ck, cc, st.spring_force, scratch, blk)
     e3, p3, pp = contacts_assemble(model, u, v, st.plane, f, matrix, ck, cc, st.contact_force, scratch, blk)
-    return e1 + e2 + e3, p1 + p2 + p3, pp
+    e4, p4 = segment_contacts_assemble(model, u, v, f, matrix, ck, cc, st.segment_force, st.pair_work)
+    return e1 + e2 + e3 + e4, p1 + p2 + p3 + p4, pp
 
 
 @njit(cache=True, inline="always")

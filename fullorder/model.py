@@ -56,6 +56,17 @@ class PlaneContactSet(NamedTuple):
     onset: np.ndarray         # (n,) m, depth over which the penalty force starts quadratically
 
 
+class SegmentContactSet(NamedTuple):
+    """Penalty contact of a node with a segment (a, b) of a cable; see elements/segment_contact.py."""
+    nodes: np.ndarray         # (n, 3) int: node, segment end a, segment end b
+    radius: np.ndarray        # (n,) m: contact when the node is closer than this to the segment
+    stiffness: np.ndarray     # (n,) N/m
+    damping: np.ndarray       # (n,) N s/m^2 (Hunt-Crossley)
+    friction: np.ndarray      # (n,) Coulomb coefficient for sliding along the cable
+    slip_velocity: np.ndarray  # (n,) m/s
+    onset: np.ndarray         # (n,) m
+
+
 class FEModel(NamedTuple):
     n_dof: int
     x0: np.ndarray            # (n_nodes, 3) reference positions
@@ -67,6 +78,7 @@ class FEModel(NamedTuple):
     bars: BarSet
     springs: SpringSet
     contacts: PlaneContactSet
+    segment_contacts: SegmentContactSet
     gravity: np.ndarray       # (3,) m/s^2
     load_times: np.ndarray    # (nt,) s
     load_dofs: np.ndarray     # (nl,) int
@@ -87,6 +99,7 @@ class FEState(NamedTuple):
     bar_force: np.ndarray     # (n_bars,) N axial force
     spring_force: np.ndarray  # (n_springs,) N
     contact_force: np.ndarray  # (n_contacts, 3) N on the node
+    segment_force: np.ndarray  # (n_segment_contacts, 3) N on the node
     plane: np.ndarray         # (9,) plane point, unit normal (pointing out of the body side), velocity
     energy: np.ndarray        # (N_ENERGY,) J: kinetic, strain, dissipated, work of external loads
     power: np.ndarray         # (3,) W at t: dissipated, delivered by the moving plane, by prescribed motion
@@ -105,6 +118,7 @@ class FEState(NamedTuple):
     pres_row: np.ndarray      # (n_prescribed,) scratch
     scratch: np.ndarray       # (12,) scratch for element kernels
     blk: np.ndarray           # (3, 3) scratch for element kernels
+    pair_work: np.ndarray     # (48,) scratch for node-segment contact
 
 
 @dataclass
@@ -118,6 +132,7 @@ class ModelBuilder:
     bars: list = field(default_factory=list)
     springs: list = field(default_factory=list)
     contacts: list = field(default_factory=list)
+    segment_contacts: list = field(default_factory=list)
     loads: list = field(default_factory=list)
     prescribed: list = field(default_factory=list)
     gravity: tuple = (0.0, 0.0, 0.0)
@@ -190,6 +205,24 @@ class ModelBuilder:
         self.contacts.append((node, stiffness, damping, friction, slip_velocity, onset))
         return len(self.contacts) - 1
 
+    def add_segment_contact(self, node: int, a: int, b: int, radius: float, stiffness: float,
+                            damping: float = 0.0, friction: float = 0.0, slip_velocity: float = 0.01,
+                            onset: float = 1e-4) -> int:
+        """Contact of a node with the segment between nodes a and b (contact radius [m], penalty
+        stiffness [N/m], Hunt-Crossley damping [N s/m^2], friction along the segment)."""
+        if radius <= 0 or stiffness <= 0 or onset <= 0 or slip_velocity <= 0 or damping < 0 or friction < 0:
+            raise ValueError("segment contact: radius, stiffness, onset and slip velocity must be positive, "
+                             "damping and friction non-negative")
+        if len({node, a, b}) != 3:
+            raise ValueError(f"segment contact: node {node} and segment ({a}, {b}) must be three distinct nodes")
+        self.segment_contacts.append((node, a, b, radius, stiffness, damping, friction, slip_velocity, onset))
+        return len(self.segment_contacts) - 1
+
+    def add_cable_contact(self, node: int, cable_nodes, radius: float, stiffness: float, **kw) -> list[int]:
+        """Contact of a node with every segment of a cable given as its node sequence."""
+        return [self.add_segment_contact(node, a, b, radius, stiffness, **kw)
+                for a, b in zip(cable_nodes[:-1], cable_nodes[1:])]
+
     def _check_component(self, node: int, c: int) -> None:
         if not 0 <= node < len(self.nodes):
             raise ValueError(f"no node {node}")
@@ -216,6 +249,8 @@ class ModelBuilder:
         for i, j, *_ in self.springs:
             if j >= 0:
                 pairs.append((i, j))
+        for node, a, b, *_ in self.segment_contacts:
+            pairs += [(node, a), (node, b), (a, b)]
         rows, cols = [], []
         for k in range(n_nodes):
             ds = dof[k, : self.node_ndof[k]]
@@ -249,10 +284,12 @@ class ModelBuilder:
         contacts = PlaneContactSet(stack(self.contacts, 0, np.int64), stack(self.contacts, 1),
                                    stack(self.contacts, 2), stack(self.contacts, 3), stack(self.contacts, 4),
                                    stack(self.contacts, 5))
+        sc = self.segment_contacts
+        segment_contacts = SegmentContactSet(stack(sc, slice(0, 3), np.int64, (0, 3)), *(stack(sc, k) for k in range(3, 9)))
         load_times, load_dofs, load_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.loads])
         pres_times, pres_dofs, pres_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.prescribed])
         return FEModel(n, np.array(self.nodes).reshape(-1, 3), dof, mass, free, free_index, band, bars, springs,
-                       contacts, np.asarray(self.gravity, float), load_times, load_dofs, load_values,
+                       contacts, segment_contacts, np.asarray(self.gravity, float), load_times, load_dofs, load_values,
                        pres_times, pres_dofs, pres_values)
 
 
@@ -272,9 +309,11 @@ def new_state(model: FEModel) -> FEState:
         t=np.zeros(1), u=z(), v=z(), a=z(), f_int=z(), f_ext=z(), f_user=z(),
         bar_force=np.zeros(model.bars.ea.size), spring_force=np.zeros(model.springs.damping.size),
         contact_force=np.zeros((model.contacts.nodes.size, 3)),
+        segment_force=np.zeros((model.segment_contacts.radius.size, 3)),
         plane=np.array([0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0]),
         energy=np.zeros(N_ENERGY), power=np.zeros(3), iterations=np.zeros(1, np.int64), residual=np.zeros(1),
         u_n=z(), v_n=z(), a_n=z(), f_int_n=z(), f_ext_n=z(), r=z(), rhs=np.zeros(nf),
         matrix=np.zeros((2 * model.band + 1, nf)), load_row=np.zeros(model.load_dofs.size),
         pres_row=np.zeros(model.pres_dofs.size), scratch=np.zeros(12), blk=np.zeros((3, 3)),
+        pair_work=np.zeros(48),
     )

@@ -173,3 +173,68 @@ def test_damped_contacting_cable_energy_balance():
     assert np.max(np.abs(inputs)) > 100.0
     assert e[-1, E_DISSIPATED] > 0.2 * inputs[-1]  # damping and friction really work
     assert np.max(np.abs(balance)) < 0.01 * np.max(np.abs(inputs))
+
+
+def test_large_rotation_pendulum_matches_the_ode():
+    """A stiff bar with a mass at its end, pinned at the origin, released horizontally: it swings
+    through 180 degrees like a rigid pendulum, theta'' = -(g / L) sin(theta)."""
+    g, length, m = 9.80665, 2.0, 5.0
+    b = ModelBuilder(gravity=(0.0, 0.0, g))
+    pin = b.add_node([0.0, 0.0, 0.0])
+    bob = b.add_node([length, 0.0, 0.0], mass=m)
+    b.add_bar(pin, bob, ea=1.0e9)
+    b.fix(pin)
+    b.fix(bob, (1,))
+    model = b.build()
+    st = new_state(model)
+    dt, n = 1e-3, 3000
+    s = Solver(model, dt)
+    s.start(st)
+    h, e, _ = s.run(st, n, record_dofs=[model.dof[bob, 0], model.dof[bob, 2]])
+    x, z = length + h[:, 0], h[:, 1]
+    theta = np.arctan2(z, x)  # angle below the horizontal (z down)
+    t = dt * np.arange(n + 1)
+    sol = scipy.integrate.solve_ivp(lambda _, y: [y[1], g / length * math.cos(y[0])], (0, t[-1]), [0.0, 0.0],
+                                    t_eval=t, rtol=1e-11, atol=1e-12)
+    assert np.max(theta) > 3.0  # swings to the far side: large rotation
+    assert np.max(np.abs(np.hypot(x, z) - length)) < 1e-6  # the bar keeps its length
+    assert np.max(np.abs(np.unwrap(theta) - sol.y[0])) * length < 0.005 * length
+    total = e[:, E_KINETIC] + e[:, E_STRAIN] - e[:, E_EXTERNAL]
+    assert np.ptp(total) < 1e-3 * m * g * length
+
+
+def test_hook_node_catches_a_cable_and_slides_along_it():
+    """A 500 kg node hits a pre-tensioned cable off-centre at 20 m/s: the cable stops it without
+    letting it through (then throws it back: with fixed ends nothing absorbs the energy), the node
+    slides along the cable toward the middle (frictionless throat), and energy balances."""
+    span, n_el, radius = 20.0, 20, 0.05
+    b = ModelBuilder()
+    cable = [b.add_node([span * k / n_el, 0.0, 0.0]) for k in range(n_el + 1)]
+    for i, j in zip(cable[:-1], cable[1:]):
+        b.add_bar(i, j, ea=EA, mass_per_length=MU, tension_only=True, rest_length=span / n_el / 1.002,
+                  damping=1.0e4)
+    b.fix(cable[0])
+    b.fix(cable[-1])
+    for k in cable:
+        b.fix(k, (2,))
+    hook = b.add_node([5.3, -2 * radius, 0.0], mass=500.0)
+    b.fix(hook, (2,))
+    b.add_cable_contact(hook, cable, radius=radius, stiffness=5.0e7, damping=1.0e5, onset=1e-3)
+    model = b.build()
+    st = new_state(model)
+    st.v[model.dof[hook, 1]] = 20.0
+    dt = 2e-4
+    s = Solver(model, dt)
+    s.start(st)
+    rec = [model.dof[hook, 0], model.dof[hook, 1]] + [model.dof[k, 1] for k in cable]
+    h, e, _ = s.run(st, 3000, record_dofs=rec)
+    x_hook, y_hook = model.x0[hook, 0] + h[:, 0], model.x0[hook, 1] + h[:, 1]
+    vy = np.diff(y_hook) / dt
+    stop = int(np.argmax(y_hook))  # deepest point of the catch
+    assert y_hook[stop] > 1.0 and abs(vy[stop]) < 0.5  # stopped after pushing the cable over a metre
+    # At every step the hook is behind the cable: not further along y than the cable's deepest node.
+    assert np.all(y_hook <= h[:, 2:].max(axis=1) + radius)
+    # The cable's V pushes the off-centre hook along it, toward the middle.
+    assert x_hook[stop] - 5.3 > 0.01 and x_hook[stop + 1] > x_hook[stop]
+    balance = e[:, E_KINETIC] + e[:, E_STRAIN] + e[:, E_DISSIPATED] - e[:, E_EXTERNAL] - (e[0, 0] + e[0, 1])
+    assert np.max(np.abs(balance)) < 0.01 * e[0, E_KINETIC]

@@ -1,0 +1,127 @@
+"""Penalty contact between a node and a cable segment (the hook throat on the deck pendant).
+
+The segment is the line between two nodes a, b (a bar of the cable); the contact radius R is the
+cable's radius plus the throat's. With c the closest point of the segment to the node p (parameter s
+in [0, 1]) and d = |p - c|, the pair is active when d < R; the normal force along n = (p - c)/d is
+F_s(R - d) + lam (R - d) d(R - d)/dt (the plane contact's law: quadratic onset, Hunt-Crossley
+damping), and regularised Coulomb friction opposes the node's slip relative to the cable at c, so
+the cable slides through the throat. The reaction goes to a and b in the ratio (1 - s) : s.
+The 9 x 9 tangent is a central difference of the pair's force (only active pairs pay for it).
+"""
+
+import math
+
+from numba import njit
+
+_FD_STEP_M = 1e-7
+_FD_STEP_MPS = 1e-7
+
+
+@njit(cache=True, inline="always")
+def _pair_force(pos, vel, radius, kn, lam, mu, vs, d0, out):
+    """Force on the node (out[0:3]) and the segment parameter s of a pair from the stacked positions
+    and velocities (node, a, b); returns (active, s, stored energy, dissipated power)."""
+    ex, ey, ez = pos[6] - pos[3], pos[7] - pos[4], pos[8] - pos[5]
+    length2 = ex * ex + ey * ey + ez * ez
+    s = ((pos[0] - pos[3]) * ex + (pos[1] - pos[4]) * ey + (pos[2] - pos[5]) * ez) / length2
+    s = min(1.0, max(0.0, s))
+    dx = pos[0] - (pos[3] + s * ex)
+    dy = pos[1] - (pos[4] + s * ey)
+    dz = pos[2] - (pos[5] + s * ez)
+    dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+    out[0] = out[1] = out[2] = 0.0
+    if dist >= radius or dist == 0.0:
+        return False, s, 0.0, 0.0
+    nx, ny, nz = dx / dist, dy / dist, dz / dist
+    # Relative velocity of the node against the cable's material point at c.
+    rv0 = vel[0] - ((1.0 - s) * vel[3] + s * vel[6])
+    rv1 = vel[1] - ((1.0 - s) * vel[4] + s * vel[7])
+    rv2 = vel[2] - ((1.0 - s) * vel[5] + s * vel[8])
+    pen = radius - dist
+    pen_rate = -(rv0 * nx + rv1 * ny + rv2 * nz)
+    if pen < d0:
+        fs, es = 0.5 * kn * pen * pen / d0, kn * pen ** 3 / (6.0 * d0)
+    else:
+        fs, es = kn * (pen - 0.5 * d0), kn * (0.5 * pen * pen - 0.5 * d0 * pen + d0 * d0 / 6.0)
+    fn = fs + lam * pen * pen_rate
+    if fn <= 0.0:
+        return True, s, es, fs * pen_rate
+    w0, w1, w2 = rv0 + pen_rate * nx, rv1 + pen_rate * ny, rv2 + pen_rate * nz  # tangential slip
+    sl = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2 + vs * vs)
+    out[0] = fn * nx - mu * fn * w0 / sl
+    out[1] = fn * ny - mu * fn * w1 / sl
+    out[2] = fn * nz - mu * fn * w2 / sl
+    power = (fn - fs) * pen_rate + mu * fn * (sl * sl - vs * vs) / sl
+    return True, s, es, power
+
+
+@njit(cache=True, inline="always")
+def _gather(model, u, v, pair_nodes, pos, vel):
+    for m in range(3):
+        node = pair_nodes[m]
+        d = model.dof[node]
+        for c in range(3):
+            pos[3 * m + c] = model.x0[node, c] + u[d[c]]
+            vel[3 * m + c] = v[d[c]]
+
+
+@njit(cache=True, inline="always")
+def _scatter_force(model, f, pair_nodes, force, s):
+    """Internal force of the pair: the node is pushed by +force, a and b by -(1 - s) and -s of it."""
+    weights = (1.0, -(1.0 - s), -s)
+    for m in range(3):
+        d = model.dof[pair_nodes[m]]
+        for c in range(3):
+            f[d[c]] -= weights[m] * force[c]
+
+
+@njit(cache=True)
+def segment_contacts_assemble(model, u, v, f, matrix, ck, cc, force_out, work):
+    """Add node-segment contact forces to f and ck K + cc C to matrix (central differences).
+    work: (48,) scratch. Returns (stored energy, dissipated power)."""
+    sc = model.segment_contacts
+    energy, power = 0.0, 0.0
+    pos, vel, frc, fp, fm = work[0:9], work[9:18], work[18:21], work[21:24], work[24:27]
+    band = model.band
+    for k in range(sc.radius.shape[0]):
+        pair = sc.nodes[k]
+        _gather(model, u, v, pair, pos, vel)
+        args = (sc.radius[k], sc.stiffness[k], sc.damping[k], sc.friction[k], sc.slip_velocity[k], sc.onset[k])
+        active, s, es, pw = _pair_force(pos, vel, args[0], args[1], args[2], args[3], args[4], args[5], frc)
+        force_out[k, 0], force_out[k, 1], force_out[k, 2] = frc[0], frc[1], frc[2]
+        if not active:
+            continue
+        energy += es
+        power += pw
+        _scatter_force(model, f, pair, frc, s)
+        if ck == 0.0 and cc == 0.0:
+            continue
+        # Column j of the 9 x 9 tangent of the pair's internal force, by central differences in the
+        # stacked position (K) and velocity (C) of (node, a, b).
+        for j in range(9):
+            coefs = (ck, cc)
+            for kind in range(2):
+                if coefs[kind] == 0.0:
+                    continue
+                arr = pos if kind == 0 else vel
+                h = _FD_STEP_M if kind == 0 else _FD_STEP_MPS
+                keep = arr[j]
+                arr[j] = keep + h
+                _, sp, _, _ = _pair_force(pos, vel, args[0], args[1], args[2], args[3], args[4], args[5], fp)
+                arr[j] = keep - h
+                _, sm, _, _ = _pair_force(pos, vel, args[0], args[1], args[2], args[3], args[4], args[5], fm)
+                arr[j] = keep
+                pc = model.free_index[model.dof[pair[j // 3], j % 3]]
+                if pc < 0:
+                    continue
+                for m in range(3):
+                    wp = (1.0, -(1.0 - sp), -sp)[m]
+                    wm = (1.0, -(1.0 - sm), -sm)[m]
+                    d = model.dof[pair[m]]
+                    for c in range(3):
+                        pr = model.free_index[d[c]]
+                        if pr < 0 or abs(pr - pc) > band:
+                            continue
+                        deriv = -(wp * fp[c] - wm * fm[c]) / (2.0 * h)
+                        matrix[band + pr - pc, pc] += coefs[kind] * deriv
+    return energy, power
