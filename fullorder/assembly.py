@@ -3,6 +3,7 @@
 from numba import njit
 
 from .elements.bar import bars_assemble
+from .elements.beam import beams_assemble
 from .elements.contact import contacts_assemble
 from .elements.segment_contact import segment_contacts_assemble
 from .elements.spring import springs_assemble
@@ -21,7 +22,9 @@ def assemble(model, st, u, v, f, matrix, ck, cc):
     e2, p2 = springs_assemble(model, u, v, f, matrix, ck, cc, st.spring_force, scratch, blk)
     e3, p3, pp = contacts_assemble(model, u, v, st.plane, f, matrix, ck, cc, st.contact_force, scratch, blk)
     e4, p4 = segment_contacts_assemble(model, u, v, f, matrix, ck, cc, st.segment_force, st.pair_work)
-    return e1 + e2 + e3 + e4, p1 + p2 + p3 + p4, pp
+    e5 = beams_assemble(model, u, st.u_n, st.rot, f, matrix, ck, st.beam_force, st.beam_stress, st.beam_work,
+                        st.beam_vec, st.beam_q, st.beam_fa, st.beam_fb)
+    return e1 + e2 + e3 + e4 + e5, p1 + p2 + p3 + p4, pp
 
 
 @njit(cache=True, inline="always")

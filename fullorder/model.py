@@ -56,6 +56,23 @@ class PlaneContactSet(NamedTuple):
     onset: np.ndarray         # (n,) m, depth over which the penalty force starts quadratically
 
 
+class BeamSet(NamedTuple):
+    """3D corotational beams between 6-dof nodes; see elements/beam.py."""
+    nodes: np.ndarray         # (n, 2) int
+    length: np.ndarray        # (n,) m, rest length
+    ea: np.ndarray            # (n,) N
+    gj: np.ndarray            # (n,) N m^2
+    ei2: np.ndarray           # (n,) N m^2, bending about local axis 2
+    ei3: np.ndarray           # (n,) N m^2, bending about local axis 3
+    frame: np.ndarray         # (n, 3, 3) initial element frame: columns local axes 1 (chord), 2, 3
+    area: np.ndarray          # (n,) m^2
+    i2: np.ndarray            # (n,) m^4
+    i3: np.ndarray            # (n,) m^4
+    j: np.ndarray             # (n,) m^4, torsion constant
+    c2: np.ndarray            # (n,) m, extreme fibre distance along local axis 2
+    c3: np.ndarray            # (n,) m, along local axis 3
+
+
 class SegmentContactSet(NamedTuple):
     """Penalty contact of a node with a segment (a, b) of a cable; see elements/segment_contact.py."""
     nodes: np.ndarray         # (n, 3) int: node, segment end a, segment end b
@@ -79,6 +96,7 @@ class FEModel(NamedTuple):
     springs: SpringSet
     contacts: PlaneContactSet
     segment_contacts: SegmentContactSet
+    beams: BeamSet
     gravity: np.ndarray       # (3,) m/s^2
     load_times: np.ndarray    # (nt,) s
     load_dofs: np.ndarray     # (nl,) int
@@ -100,6 +118,9 @@ class FEState(NamedTuple):
     spring_force: np.ndarray  # (n_springs,) N
     contact_force: np.ndarray  # (n_contacts, 3) N on the node
     segment_force: np.ndarray  # (n_segment_contacts, 3) N on the node
+    beam_force: np.ndarray    # (n_beams, 7) local: axial N, end i moments (3), end j moments (3)
+    beam_stress: np.ndarray   # (n_beams,) Pa, von Mises at the extreme fibre
+    rot: np.ndarray           # (n_nodes, 3, 3) rotation of each 6-dof node at the start of the step
     plane: np.ndarray         # (9,) plane point, unit normal (pointing out of the body side), velocity
     energy: np.ndarray        # (N_ENERGY,) J: kinetic, strain, dissipated, work of external loads
     power: np.ndarray         # (3,) W at t: dissipated, delivered by the moving plane, by prescribed motion
@@ -119,6 +140,11 @@ class FEState(NamedTuple):
     scratch: np.ndarray       # (12,) scratch for element kernels
     blk: np.ndarray           # (3, 3) scratch for element kernels
     pair_work: np.ndarray     # (48,) scratch for node-segment contact
+    beam_work: np.ndarray     # (12, 3, 3) scratch for beams
+    beam_vec: np.ndarray      # (40,) scratch for beams
+    beam_q: np.ndarray        # (12,) scratch for beams
+    beam_fa: np.ndarray       # (12,) scratch for beams
+    beam_fb: np.ndarray       # (12,) scratch for beams
 
 
 @dataclass
@@ -133,6 +159,7 @@ class ModelBuilder:
     springs: list = field(default_factory=list)
     contacts: list = field(default_factory=list)
     segment_contacts: list = field(default_factory=list)
+    beams: list = field(default_factory=list)
     loads: list = field(default_factory=list)
     prescribed: list = field(default_factory=list)
     gravity: tuple = (0.0, 0.0, 0.0)
@@ -182,6 +209,31 @@ class ModelBuilder:
         self.add_mass(i, 0.5 * mass_per_length * length)
         self.add_mass(j, 0.5 * mass_per_length * length)
         return len(self.bars) - 1
+
+    def add_beam(self, i: int, j: int, youngs: float, shear: float, area: float, i2: float, i3: float,
+                 torsion: float, c2: float, c3: float, axis2=(0.0, 0.0, 1.0), mass_per_length: float = 0.0,
+                 rotary_per_length: float = 0.0) -> int:
+        """Corotational beam between 6-dof nodes i and j. Section: area [m^2], second moments i2, i3 about
+        the local axes 2, 3 [m^4], torsion constant [m^4], extreme fibre distances c2, c3 [m]; axis2: a
+        direction giving local axis 2 (made normal to the chord). Mass lumped half to each end, with
+        rotary inertia rotary_per_length x L / 2 [kg m] on each rotation."""
+        if self.node_ndof[i] != 6 or self.node_ndof[j] != 6:
+            raise ValueError(f"beam {len(self.beams)}: both nodes need 6 dofs")
+        chord = self.nodes[j] - self.nodes[i]
+        length = float(np.linalg.norm(chord))
+        if length <= 0 or min(youngs, shear, area, i2, i3, torsion, c2, c3) <= 0:
+            raise ValueError(f"beam {len(self.beams)}: length, moduli and section properties must be positive")
+        e1 = chord / length
+        e2 = np.asarray(axis2, float) - np.dot(axis2, e1) * e1
+        if np.linalg.norm(e2) < 1e-9:
+            raise ValueError(f"beam {len(self.beams)}: axis2 {axis2} is parallel to the beam")
+        e2 /= np.linalg.norm(e2)
+        frame = np.column_stack([e1, e2, np.cross(e1, e2)])
+        self.beams.append((i, j, length, youngs * area, shear * torsion, youngs * i2, youngs * i3, frame,
+                           area, i2, i3, torsion, c2, c3))
+        for n in (i, j):
+            self.add_mass(n, 0.5 * mass_per_length * length, (0.5 * rotary_per_length * length,) * 3)
+        return len(self.beams) - 1
 
     def add_spring(self, i: int, j: int | None, elongation, force, damping: float = 0.0,
                    exponent: float = 1.0, anchor=None, rest_length: float | None = None) -> int:
@@ -251,6 +303,8 @@ class ModelBuilder:
                 pairs.append((i, j))
         for node, a, b, *_ in self.segment_contacts:
             pairs += [(node, a), (node, b), (a, b)]
+        for i, j, *_ in self.beams:
+            pairs.append((i, j))
         rows, cols = [], []
         for k in range(n_nodes):
             ds = dof[k, : self.node_ndof[k]]
@@ -286,10 +340,13 @@ class ModelBuilder:
                                    stack(self.contacts, 5))
         sc = self.segment_contacts
         segment_contacts = SegmentContactSet(stack(sc, slice(0, 3), np.int64, (0, 3)), *(stack(sc, k) for k in range(3, 9)))
+        bm = self.beams
+        beams = BeamSet(stack(bm, slice(0, 2), np.int64, (0, 2)), *(stack(bm, k) for k in range(2, 7)),
+                        np.array([b[7] for b in bm]).reshape(-1, 3, 3), *(stack(bm, k) for k in range(8, 14)))
         load_times, load_dofs, load_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.loads])
         pres_times, pres_dofs, pres_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.prescribed])
         return FEModel(n, np.array(self.nodes).reshape(-1, 3), dof, mass, free, free_index, band, bars, springs,
-                       contacts, segment_contacts, np.asarray(self.gravity, float), load_times, load_dofs, load_values,
+                       contacts, segment_contacts, beams, np.asarray(self.gravity, float), load_times, load_dofs, load_values,
                        pres_times, pres_dofs, pres_values)
 
 
@@ -310,10 +367,13 @@ def new_state(model: FEModel) -> FEState:
         bar_force=np.zeros(model.bars.ea.size), spring_force=np.zeros(model.springs.damping.size),
         contact_force=np.zeros((model.contacts.nodes.size, 3)),
         segment_force=np.zeros((model.segment_contacts.radius.size, 3)),
+        beam_force=np.zeros((model.beams.length.size, 7)), beam_stress=np.zeros(model.beams.length.size),
+        rot=np.tile(np.eye(3), (model.x0.shape[0], 1, 1)),
         plane=np.array([0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0]),
         energy=np.zeros(N_ENERGY), power=np.zeros(3), iterations=np.zeros(1, np.int64), residual=np.zeros(1),
         u_n=z(), v_n=z(), a_n=z(), f_int_n=z(), f_ext_n=z(), r=z(), rhs=np.zeros(nf),
         matrix=np.zeros((2 * model.band + 1, nf)), load_row=np.zeros(model.load_dofs.size),
         pres_row=np.zeros(model.pres_dofs.size), scratch=np.zeros(12), blk=np.zeros((3, 3)),
-        pair_work=np.zeros(48),
+        pair_work=np.zeros(48), beam_work=np.zeros((12, 3, 3)), beam_vec=np.zeros(40),
+        beam_q=np.zeros(12), beam_fa=np.zeros(12), beam_fb=np.zeros(12),
     )

@@ -62,7 +62,7 @@ def test_average_acceleration_period_elongation_and_no_energy_drift():
 
 def _spectral_radius(scheme, w_dt):
     """Amplification matrix of the scheme on x'' + w^2 x = 0 (state x, v, a), built numerically."""
-    am, af, beta, gamma = scheme
+    am, af, beta, gamma = scheme.alpha_m, scheme.alpha_f, scheme.beta, scheme.gamma
     # Unknowns x1, v1, a1 from: (1-am) a1 + am a0 + w^2((1-af) x1 + af x0) = 0 (dt = 1, w -> w dt),
     # x1 = x0 + v0 + (1/2 - beta) a0 + beta a1, v1 = v0 + (1 - gamma) a0 + gamma a1.
     w2 = w_dt * w_dt

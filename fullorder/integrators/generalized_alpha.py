@@ -19,6 +19,7 @@ import math
 from numba import njit
 
 from ..assembly import assemble, external_force, table_at
+from ..elements.beam import update_rotations
 from ..linalg import band_lu_solve
 from ..model import E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN
 
@@ -31,6 +32,12 @@ class Scheme(NamedTuple):
     alpha_f: float
     beta: float
     gamma: float
+    inertia: float = 1.0  # 0: static equilibrium f_int(u) = f_ext(t1), no inertia or damping
+
+
+def static() -> Scheme:
+    """Static equilibrium at the step's end time (velocities and accelerations set to zero)."""
+    return Scheme(0.0, 0.0, 0.25, 0.5, 0.0)
 
 
 def newmark(beta: float = 0.25, gamma: float = 0.5) -> Scheme:
@@ -55,7 +62,11 @@ def generalized_alpha(rho_inf: float) -> Scheme:
 
 
 @njit(cache=True, inline="always")
-def _kinematics(st, dt, beta, gamma):
+def _kinematics(st, dt, beta, gamma, inertia):
+    if inertia == 0.0:
+        st.a[:] = 0.0
+        st.v[:] = 0.0
+        return
     c0 = 1.0 / (beta * dt * dt)
     c1 = 1.0 / (2.0 * beta) - 1.0
     for d in range(st.u.shape[0]):
@@ -98,7 +109,7 @@ def _line_search(model, st, scheme, dt, r_before, du_norm):
     the length of the increment kept."""
     frac = 1.0
     for _ in range(4):
-        _kinematics(st, dt, scheme.beta, scheme.gamma)
+        _kinematics(st, dt, scheme.beta, scheme.gamma, scheme.inertia)
         assemble(model, st, st.u, st.v, st.f_int, st.matrix, 0.0, 0.0)
         r_now = _residual(model, st, scheme, dt, st.r)[0]
         if r_now < r_before:
@@ -122,22 +133,22 @@ def step(model, st, scheme, dt, tol_u, tol_r, max_iter):
     st.f_int_n[:] = st.f_int
     st.f_ext_n[:] = st.f_ext
     external_force(model, st, t1, st.f_ext)
-    for d in range(st.u.shape[0]):  # constant-acceleration predictor
-        st.u[d] = st.u_n[d] + dt * st.v_n[d] + 0.5 * dt * dt * st.a_n[d]
+    for d in range(st.u.shape[0]):  # constant-acceleration predictor (static: the last state)
+        st.u[d] = st.u_n[d] + scheme.inertia * (dt * st.v_n[d] + 0.5 * dt * dt * st.a_n[d])
     if model.pres_dofs.shape[0] > 0:
         table_at(model.pres_times, model.pres_values, t1, st.pres_row)
         for m in range(model.pres_dofs.shape[0]):
             st.u[model.pres_dofs[m]] = st.pres_row[m]
     ck = 1.0 - scheme.alpha_f
-    cc = ck * gamma / (beta * dt)
-    cm = (1.0 - scheme.alpha_m) / (beta * dt * dt)
+    cc = ck * gamma / (beta * dt) * scheme.inertia
+    cm = (1.0 - scheme.alpha_m) / (beta * dt * dt) * scheme.inertia
     band = model.band
     du_norm = math.inf
     r0 = 0.0  # residual of the predictor: the floor of the force scale
     status = STEP_NO_CONVERGENCE
     strain, power, plane_power = 0.0, 0.0, 0.0
     for it in range(max_iter + 1):
-        _kinematics(st, dt, beta, gamma)
+        _kinematics(st, dt, beta, gamma, scheme.inertia)
         check_only = du_norm <= tol_u
         if check_only:  # a force-only evaluation decides convergence
             strain, power, plane_power = assemble(model, st, st.u, st.v, st.f_int, st.matrix, 0.0, 0.0)
@@ -187,6 +198,7 @@ def step(model, st, scheme, dt, tol_u, tol_r, max_iter):
     st.energy[E_DISSIPATED] += 0.5 * (st.power[0] + power) * dt
     st.energy[E_EXTERNAL] += work + 0.5 * (st.power[1] + plane_power + st.power[2] + reaction) * dt
     st.power[0], st.power[1], st.power[2] = power, plane_power, reaction
+    update_rotations(model, st)
     st.t[0] = t1
     return STEP_OK
 
@@ -194,6 +206,7 @@ def step(model, st, scheme, dt, tol_u, tol_r, max_iter):
 @njit(cache=True)
 def initialize(model, st):
     """Consistent start at st.t: forces at (u, v), accelerations from M a = f_ext - f_int, energies."""
+    st.u_n[:] = st.u  # rotation increments are measured from the start
     external_force(model, st, st.t[0], st.f_ext)
     strain, power, plane_power = assemble(model, st, st.u, st.v, st.f_int, st.matrix, 0.0, 0.0)
     kin = 0.0
