@@ -124,3 +124,76 @@ class Cable:
         ops.algorithm("Newton")
         ops.integrator("Newmark", 0.5, 0.25)
         ops.analysis("Transient")
+
+
+@dataclass(frozen=True)
+class Cantilever:
+    """A steel cantilever of corotational beams along x under a tip load along z, ramped from zero."""
+
+    n_el: int = 10
+    length_m: float = 2.0
+    width_m: float = 0.05   # along y
+    depth_m: float = 0.1    # along z
+    youngs_Pa: float = 2.0e11
+    shear_Pa: float = 8.0e10
+    density_kg_m3: float = 7850.0
+    tip_load_N: float = 5.0e4
+    ramp_s: float = 0.02
+
+    @property
+    def section(self):
+        """(area, I about z, I about y, torsion constant) [m^2, m^4]; J of a 2:1 rectangle (Roark)."""
+        b, h = self.width_m, self.depth_m
+        return b * h, h * b ** 3 / 12, b * h ** 3 / 12, 0.229 * h * b ** 3
+
+    def run(self, dt: float, n_steps: int, tol_u: float = 1e-8):
+        """Tip (x, z) displacement per step (n+1, 2) and mean Newton iterations, Newmark average acceleration."""
+        area, i_z, i_y, j = self.section
+        b = ModelBuilder()
+        nodes = [b.add_node([self.length_m * k / self.n_el, 0.0, 0.0], ndof=6) for k in range(self.n_el + 1)]
+        for i, k in zip(nodes[:-1], nodes[1:]):
+            # local axis 2 along z: i2 about z, i3 about local 3 (= -y)
+            b.add_beam(i, k, self.youngs_Pa, self.shear_Pa, area, i_z, i_y, j, self.depth_m / 2, self.width_m / 2,
+                       axis2=(0.0, 0.0, 1.0), mass_per_length=self.density_kg_m3 * area)
+        b.fix(nodes[0], range(6))
+        b.load(nodes[-1], 2, [0.0, self.ramp_s], [0.0, self.tip_load_N])
+        model = b.build()
+        st = new_state(model)
+        s = Solver(model, dt, newmark(), tol_u=tol_u, tol_r=np.inf, max_iter=20)
+        s.start(st)
+        hist, _, iters = s.run(st, n_steps, record_dofs=[model.dof[nodes[-1], 0], model.dof[nodes[-1], 2]])
+        return hist, float(iters[1:].mean())
+
+    def run_opensees(self, dt: float, n_steps: int, tol_u: float = 1e-8):
+        """The same in OpenSeesPy: elasticBeamColumn with the Corotational transformation, lumped mass."""
+        import openseespy.opensees as ops
+
+        area, i_z, i_y, j = self.section
+        ops.wipe()
+        ops.model("basic", "-ndm", 3, "-ndf", 6)
+        for k in range(self.n_el + 1):
+            ops.node(k + 1, self.length_m * k / self.n_el, 0.0, 0.0)
+        ops.fix(1, 1, 1, 1, 1, 1, 1)
+        ops.geomTransf("Corotational", 1, 0.0, -1.0, 0.0)  # local y (our axis 2) = global z
+        for k in range(self.n_el):
+            ops.element("elasticBeamColumn", k + 1, k + 1, k + 2, area, self.youngs_Pa, self.shear_Pa, j, i_z, i_y,
+                        1, "-mass", self.density_kg_m3 * area)
+        ops.timeSeries("Path", 1, "-time", 0.0, self.ramp_s, 1.0e6, "-values", 0.0, 1.0, 1.0)
+        ops.pattern("Plain", 1, 1)
+        ops.load(self.n_el + 1, 0.0, 0.0, self.tip_load_N, 0.0, 0.0, 0.0)
+        ops.constraints("Plain")
+        ops.numberer("RCM")
+        ops.system("BandGeneral")
+        ops.test("NormDispIncr", tol_u, 20)
+        ops.algorithm("Newton")
+        ops.integrator("Newmark", 0.5, 0.25)
+        ops.analysis("Transient")
+        hist = np.zeros((n_steps + 1, 2))
+        iters = 0
+        for s in range(n_steps):
+            if ops.analyze(1, dt) != 0:
+                raise RuntimeError(f"OpenSees failed at step {s}")
+            iters += ops.testIter()
+            hist[s + 1] = ops.nodeDisp(self.n_el + 1, 1), ops.nodeDisp(self.n_el + 1, 3)
+        ops.wipe()
+        return hist, iters / n_steps

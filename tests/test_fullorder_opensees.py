@@ -22,3 +22,15 @@ def test_pretensioned_cable_under_a_point_load_matches_opensees():
     ref, _ = cable.run_opensees(1e-4, 2000)
     assert np.abs(ref[:, cable.mid]).max() > 0.05
     assert np.abs(ours - ref).max() < 1e-9 * cable.span_m
+
+
+def test_corotational_beam_cantilever_under_a_dynamic_tip_load_matches_opensees():
+    """Ten corotational beams, 50 kN ramped on the tip in 20 ms: the tip swings through 14 % of the
+    length (geometrically nonlinear) in both codes alike."""
+    from fullorder.reference_cases import Cantilever
+
+    beam = Cantilever()
+    ours, _ = beam.run(1e-4, 800)
+    ref, _ = beam.run_opensees(1e-4, 800)
+    assert np.abs(ref[:, 1]).max() > 0.1 * beam.length_m
+    assert np.abs(ours - ref).max() < 0.005 * beam.length_m
