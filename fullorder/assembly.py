@@ -5,6 +5,7 @@ from numba import njit
 from .elements.bar import bars_assemble
 from .elements.beam import beams_assemble
 from .elements.contact import contacts_assemble
+from .elements.rigid_body import joints_assemble
 from .elements.segment_contact import segment_contacts_assemble
 from .elements.spring import springs_assemble
 
@@ -24,7 +25,8 @@ def assemble(model, st, u, v, f, matrix, ck, cc):
     e4, p4 = segment_contacts_assemble(model, u, v, f, matrix, ck, cc, st.segment_force, st.pair_work)
     e5 = beams_assemble(model, u, st.u_n, st.rot, f, matrix, ck, st.beam_force, st.beam_stress, st.beam_work,
                         st.beam_vec, st.beam_q, st.beam_fa, st.beam_fb)
-    return e1 + e2 + e3 + e4 + e5, p1 + p2 + p3 + p4, pp
+    e6, p6 = joints_assemble(model, st, u, v, f, matrix, ck, cc)
+    return e1 + e2 + e3 + e4 + e5 + e6, p1 + p2 + p3 + p4 + p6, pp
 
 
 @njit(cache=True, inline="always")

@@ -73,6 +73,23 @@ class BeamSet(NamedTuple):
     c3: np.ndarray            # (n,) m, along local axis 3
 
 
+class RigidBodySet(NamedTuple):
+    """Rigid bodies on 6-dof nodes: rotational inertia about the node, body frame (elements/rigid_body.py)."""
+    nodes: np.ndarray         # (n,) int
+    inertia: np.ndarray       # (n, 3, 3) kg m^2
+
+
+class JointSet(NamedTuple):
+    """Penalty joints tying a node to a point of a rigid body: spherical, or revolute with an axis."""
+    nodes: np.ndarray         # (n, 2) int: body node, joined node
+    offset: np.ndarray        # (n, 3) m: joint point in the body frame
+    stiffness: np.ndarray     # (n,) N/m
+    damping: np.ndarray       # (n,) N s/m
+    axis_body: np.ndarray     # (n, 3) revolute axis in the body frame
+    axis_node: np.ndarray     # (n, 3) revolute axis in the joined node's frame
+    axis_stiffness: np.ndarray  # (n,) N m: 0 for a spherical joint
+
+
 class SegmentContactSet(NamedTuple):
     """Penalty contact of a node with a segment (a, b) of a cable; see elements/segment_contact.py."""
     nodes: np.ndarray         # (n, 3) int: node, segment end a, segment end b
@@ -97,6 +114,8 @@ class FEModel(NamedTuple):
     contacts: PlaneContactSet
     segment_contacts: SegmentContactSet
     beams: BeamSet
+    rigid: RigidBodySet
+    joints: JointSet
     gravity: np.ndarray       # (3,) m/s^2
     load_times: np.ndarray    # (nt,) s
     load_dofs: np.ndarray     # (nl,) int
@@ -121,6 +140,9 @@ class FEState(NamedTuple):
     beam_force: np.ndarray    # (n_beams, 7) local: axial N, end i moments (3), end j moments (3)
     beam_stress: np.ndarray   # (n_beams,) Pa, von Mises at the extreme fibre
     rot: np.ndarray           # (n_nodes, 3, 3) rotation of each 6-dof node at the start of the step
+    inertia: np.ndarray       # (n_dof,) rigid bodies' inertial moments J_s alpha + omega x J_s omega
+    inertia_n: np.ndarray     # (n_dof,) the same at the start of the step
+    inertia_scale: np.ndarray  # (n_dof,) size of the inertial terms, for the convergence test
     plane: np.ndarray         # (9,) plane point, unit normal (pointing out of the body side), velocity
     energy: np.ndarray        # (N_ENERGY,) J: kinetic, strain, dissipated, work of external loads
     power: np.ndarray         # (3,) W at t: dissipated, delivered by the moving plane, by prescribed motion
@@ -145,6 +167,8 @@ class FEState(NamedTuple):
     beam_q: np.ndarray        # (12,) scratch for beams
     beam_fa: np.ndarray       # (12,) scratch for beams
     beam_fb: np.ndarray       # (12,) scratch for beams
+    rigid_work: np.ndarray    # (12, 3, 3) scratch for rigid bodies and joints
+    rigid_vec: np.ndarray     # (24,) scratch for rigid bodies and joints
 
 
 @dataclass
@@ -160,6 +184,8 @@ class ModelBuilder:
     contacts: list = field(default_factory=list)
     segment_contacts: list = field(default_factory=list)
     beams: list = field(default_factory=list)
+    rigid: list = field(default_factory=list)
+    joints: list = field(default_factory=list)
     loads: list = field(default_factory=list)
     prescribed: list = field(default_factory=list)
     gravity: tuple = (0.0, 0.0, 0.0)
@@ -235,6 +261,32 @@ class ModelBuilder:
             self.add_mass(n, 0.5 * mass_per_length * length, (0.5 * rotary_per_length * length,) * 3)
         return len(self.beams) - 1
 
+    def add_rigid_body(self, node: int, mass: float, inertia) -> int:
+        """Make a 6-dof node a rigid body: mass [kg] and inertia tensor about the node [kg m^2], in the
+        body frame (aligned with the global axes at the start)."""
+        if self.node_ndof[node] != 6:
+            raise ValueError(f"rigid body: node {node} needs 6 dofs")
+        inertia = np.asarray(inertia, float)
+        if inertia.shape != (3, 3) or not np.allclose(inertia, inertia.T) or np.linalg.eigvalsh(inertia).min() <= 0:
+            raise ValueError("rigid body: inertia must be a symmetric positive-definite 3x3 tensor")
+        self.add_mass(node, mass)
+        self.rigid.append((node, inertia))
+        return len(self.rigid) - 1
+
+    def add_joint(self, body: int, node: int, stiffness: float, damping: float = 0.0, axis=None,
+                  axis_stiffness: float = 0.0) -> int:
+        """Penalty joint holding `node` at its present position relative to rigid body `body`: spherical,
+        or revolute about `axis` (global, at the start) when axis_stiffness > 0 (node then needs 6 dofs)."""
+        if not any(r[0] == body for r in self.rigid):
+            raise ValueError(f"joint: node {body} is not a rigid body")
+        if stiffness <= 0 or damping < 0 or axis_stiffness < 0:
+            raise ValueError("joint: stiffness must be positive, damping and axis stiffness non-negative")
+        a = np.zeros(3) if axis is None else np.asarray(axis, float) / np.linalg.norm(axis)
+        if axis_stiffness > 0 and (axis is None or self.node_ndof[node] != 6):
+            raise ValueError("revolute joint: give an axis, and a 6-dof node")
+        self.joints.append((body, node, self.nodes[node] - self.nodes[body], stiffness, damping, a, a, axis_stiffness))
+        return len(self.joints) - 1
+
     def add_spring(self, i: int, j: int | None, elongation, force, damping: float = 0.0,
                    exponent: float = 1.0, anchor=None, rest_length: float | None = None) -> int:
         """Spring-damper between nodes i and j (or node i and a fixed anchor point)."""
@@ -305,6 +357,8 @@ class ModelBuilder:
             pairs += [(node, a), (node, b), (a, b)]
         for i, j, *_ in self.beams:
             pairs.append((i, j))
+        for i, j, *_ in self.joints:
+            pairs.append((i, j))
         rows, cols = [], []
         for k in range(n_nodes):
             ds = dof[k, : self.node_ndof[k]]
@@ -343,10 +397,16 @@ class ModelBuilder:
         bm = self.beams
         beams = BeamSet(stack(bm, slice(0, 2), np.int64, (0, 2)), *(stack(bm, k) for k in range(2, 7)),
                         np.array([b[7] for b in bm]).reshape(-1, 3, 3), *(stack(bm, k) for k in range(8, 14)))
+        rigid = RigidBodySet(np.array([r[0] for r in self.rigid], dtype=np.int64),
+                             np.array([r[1] for r in self.rigid]).reshape(-1, 3, 3))
+        jt = self.joints
+        joints = JointSet(stack(jt, slice(0, 2), np.int64, (0, 2)), np.array([j[2] for j in jt]).reshape(-1, 3),
+                          stack(jt, 3), stack(jt, 4), np.array([j[5] for j in jt]).reshape(-1, 3),
+                          np.array([j[6] for j in jt]).reshape(-1, 3), stack(jt, 7))
         load_times, load_dofs, load_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.loads])
         pres_times, pres_dofs, pres_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.prescribed])
         return FEModel(n, np.array(self.nodes).reshape(-1, 3), dof, mass, free, free_index, band, bars, springs,
-                       contacts, segment_contacts, beams, np.asarray(self.gravity, float), load_times, load_dofs, load_values,
+                       contacts, segment_contacts, beams, rigid, joints, np.asarray(self.gravity, float), load_times, load_dofs, load_values,
                        pres_times, pres_dofs, pres_values)
 
 
@@ -368,7 +428,7 @@ def new_state(model: FEModel) -> FEState:
         contact_force=np.zeros((model.contacts.nodes.size, 3)),
         segment_force=np.zeros((model.segment_contacts.radius.size, 3)),
         beam_force=np.zeros((model.beams.length.size, 7)), beam_stress=np.zeros(model.beams.length.size),
-        rot=np.tile(np.eye(3), (model.x0.shape[0], 1, 1)),
+        rot=np.tile(np.eye(3), (model.x0.shape[0], 1, 1)), inertia=z(), inertia_n=z(), inertia_scale=z(),
         plane=np.array([0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0]),
         energy=np.zeros(N_ENERGY), power=np.zeros(3), iterations=np.zeros(1, np.int64), residual=np.zeros(1),
         u_n=z(), v_n=z(), a_n=z(), f_int_n=z(), f_ext_n=z(), r=z(), rhs=np.zeros(nf),
@@ -376,4 +436,5 @@ def new_state(model: FEModel) -> FEState:
         pres_row=np.zeros(model.pres_dofs.size), scratch=np.zeros(12), blk=np.zeros((3, 3)),
         pair_work=np.zeros(48), beam_work=np.zeros((12, 3, 3)), beam_vec=np.zeros(40),
         beam_q=np.zeros(12), beam_fa=np.zeros(12), beam_fb=np.zeros(12),
+        rigid_work=np.zeros((12, 3, 3)), rigid_vec=np.zeros(24),
     )

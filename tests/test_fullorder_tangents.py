@@ -20,6 +20,12 @@ def _model():
     b.add_bar(n1, n2, ea=2e5, damping=20.0)
     b.add_spring(n2, None, [-1, 0, 1], [-1e4, 0, 2e4], damping=30.0, exponent=2.0, anchor=[3, 0, 0])
     b.add_cable_contact(hook, [n1, n2], radius=0.1, stiffness=1e5, damping=1e3, friction=0.3, onset=1e-3)
+    body = b.add_node([0.5, 1.0, 0.0], ndof=6)
+    arm = b.add_node([0.8, 1.2, 0.1], ndof=6)
+    ball = b.add_node([0.2, 1.1, -0.2])
+    b.add_rigid_body(body, 10.0, np.diag([1.0, 2.0, 3.0]))
+    b.add_joint(body, ball, stiffness=1e5, damping=1e2)                                  # spherical
+    b.add_joint(body, arm, stiffness=2e5, damping=5e1, axis=(0.0, 0.0, 1.0), axis_stiffness=3e4)  # revolute
     return b.build()
 
 
@@ -44,6 +50,11 @@ def test_tangents_match_finite_differences(seed):
     st.u[model.dof[3, 1]] = -0.05         # the hook node is inside the cable's contact radius
     st.v[:] = rng.normal(0.0, 0.05, model.n_dof)
     st.plane[6:9] = [0.01, -0.02, 0.0]
+    for node in (4, 5):  # rotated bodies: the joints' rotation terms matter
+        ang = rng.normal(0.0, 0.3, 3)
+        th = np.linalg.norm(ang)
+        kx = np.array([[0, -ang[2], ang[1]], [ang[2], 0, -ang[0]], [-ang[1], ang[0], 0]]) / th
+        st.rot[node] = np.eye(3) + np.sin(th) * kx + (1 - np.cos(th)) * kx @ kx
     tangents = _tangents(model, st)
 
     def force(u, v):

@@ -51,3 +51,21 @@ def matmul3_tn(a, b, out):
     for i in range(3):
         for j in range(3):
             out[i, j] = a[0, i] * b[0, j] + a[1, i] * b[1, j] + a[2, i] * b[2, j]
+
+
+@njit(cache=True, inline="always")
+def rot_tangent(w0, w1, w2, out):
+    """Tangent operator T(w) of the exponential map: d exp(w) = [T(w) dw]x exp(w), so a derivative taken
+    with respect to a spatial rotation increment becomes one with respect to the rotation vector w
+    when multiplied on the right by T(w): T = I + (1 - cos t)/t^2 [w]x + (t - sin t)/t^3 [w]x^2."""
+    t2 = w0 * w0 + w1 * w1 + w2 * w2
+    t = math.sqrt(t2)
+    if t < 1e-6:
+        a, b = 0.5 - t2 / 24.0, 1.0 / 6.0 - t2 / 120.0
+    else:
+        a, b = (1.0 - math.cos(t)) / t2, (t - math.sin(t)) / (t2 * t)
+    k = ((0.0, -w2, w1), (w2, 0.0, -w0), (-w1, w0, 0.0))
+    for i in range(3):
+        for j in range(3):
+            kk = k[i][0] * k[0][j] + k[i][1] * k[1][j] + k[i][2] * k[2][j]
+            out[i, j] = (1.0 if i == j else 0.0) + a * k[i][j] + b * kk

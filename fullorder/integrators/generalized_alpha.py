@@ -20,6 +20,7 @@ from numba import njit
 
 from ..assembly import assemble, external_force, table_at
 from ..elements.beam import update_rotations
+from ..elements.rigid_body import rigid_inertia, rigid_initial_accel
 from ..linalg import band_lu_solve
 from ..model import E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN
 
@@ -85,12 +86,23 @@ def _residual(model, st, scheme, dt, out):
         d = model.free[p]
         ma = model.mass[d] * st.a[d]
         scale = max(scale, model.mass[d] * abs(st.v_n[d]) / dt)
-        r = ((1.0 - am) * ma + am * model.mass[d] * st.a_n[d]
+        r = ((1.0 - am) * (ma + st.inertia[d]) + am * (model.mass[d] * st.a_n[d] + st.inertia_n[d])
              + (1.0 - af) * (st.f_int[d] - st.f_ext[d]) + af * (st.f_int_n[d] - st.f_ext_n[d]))
         out[p] = r
         rnorm = max(rnorm, abs(r))
-        scale = max(scale, abs(ma), abs(st.f_int[d]), abs(st.f_ext[d]))
+        scale = max(scale, abs(ma), st.inertia_scale[d], abs(st.f_int[d]), abs(st.f_ext[d]))
     return rnorm, scale
+
+
+@njit(cache=True)
+def _forces(model, st, ck, cc, cm_rigid, cg_rigid):
+    """Internal forces (and, if the coefficients are not zero, the tangent) at the current iterate,
+    including the rigid bodies' inertial moments. Returns (stored energy, dissipated power, plane
+    power, rotational kinetic energy)."""
+    strain, power, plane_power = assemble(model, st, st.u, st.v, st.f_int, st.matrix, ck, cc)
+    st.inertia[:] = 0.0
+    rot_ke = rigid_inertia(model, st, st.u, st.v, st.a, st.inertia, st.inertia_scale, st.matrix, cm_rigid, cg_rigid)
+    return strain, power, plane_power, rot_ke
 
 
 @njit(cache=True, inline="always")
@@ -99,7 +111,7 @@ def _reaction_power(model, st):
     p = 0.0
     for m in range(model.pres_dofs.shape[0]):
         d = model.pres_dofs[m]
-        p += (model.mass[d] * st.a[d] + st.f_int[d] - st.f_ext[d]) * st.v[d]
+        p += (model.mass[d] * st.a[d] + st.inertia[d] + st.f_int[d] - st.f_ext[d]) * st.v[d]
     return p
 
 
@@ -110,7 +122,7 @@ def _line_search(model, st, scheme, dt, r_before, du_norm):
     frac = 1.0
     for _ in range(4):
         _kinematics(st, dt, scheme.beta, scheme.gamma, scheme.inertia)
-        assemble(model, st, st.u, st.v, st.f_int, st.matrix, 0.0, 0.0)
+        _forces(model, st, 0.0, 0.0, 0.0, 0.0)
         r_now = _residual(model, st, scheme, dt, st.r)[0]
         if r_now < r_before:
             break
@@ -132,6 +144,7 @@ def step(model, st, scheme, dt, tol_u, tol_r, max_iter):
     st.a_n[:] = st.a
     st.f_int_n[:] = st.f_int
     st.f_ext_n[:] = st.f_ext
+    st.inertia_n[:] = st.inertia
     external_force(model, st, t1, st.f_ext)
     for d in range(st.u.shape[0]):  # constant-acceleration predictor (static: the last state)
         st.u[d] = st.u_n[d] + scheme.inertia * (dt * st.v_n[d] + 0.5 * dt * dt * st.a_n[d])
@@ -142,16 +155,17 @@ def step(model, st, scheme, dt, tol_u, tol_r, max_iter):
     ck = 1.0 - scheme.alpha_f
     cc = ck * gamma / (beta * dt) * scheme.inertia
     cm = (1.0 - scheme.alpha_m) / (beta * dt * dt) * scheme.inertia
+    cg = (1.0 - scheme.alpha_m) * gamma / (beta * dt) * scheme.inertia
     band = model.band
     du_norm = math.inf
     r0 = 0.0  # residual of the predictor: the floor of the force scale
     status = STEP_NO_CONVERGENCE
-    strain, power, plane_power = 0.0, 0.0, 0.0
+    strain, power, plane_power, rot_ke = 0.0, 0.0, 0.0, 0.0
     for it in range(max_iter + 1):
         _kinematics(st, dt, beta, gamma, scheme.inertia)
         check_only = du_norm <= tol_u
         if check_only:  # a force-only evaluation decides convergence
-            strain, power, plane_power = assemble(model, st, st.u, st.v, st.f_int, st.matrix, 0.0, 0.0)
+            strain, power, plane_power, rot_ke = _forces(model, st, 0.0, 0.0, 0.0, 0.0)
             rnorm, scale = _residual(model, st, scheme, dt, st.rhs)
             if rnorm <= tol_r * max(scale, r0, 1e-300):
                 status = STEP_OK
@@ -159,11 +173,11 @@ def step(model, st, scheme, dt, tol_u, tol_r, max_iter):
                 st.residual[0] = rnorm
                 break
         if it == max_iter:
-            assemble(model, st, st.u, st.v, st.f_int, st.matrix, 0.0, 0.0)
+            _forces(model, st, 0.0, 0.0, 0.0, 0.0)
             st.residual[0] = _residual(model, st, scheme, dt, st.rhs)[0]
             break
         st.matrix[:] = 0.0
-        strain, power, plane_power = assemble(model, st, st.u, st.v, st.f_int, st.matrix, ck, cc)
+        strain, power, plane_power, rot_ke = _forces(model, st, ck, cc, cm, cg)
         rnorm, scale = _residual(model, st, scheme, dt, st.rhs)
         if it == 0:
             r0 = rnorm
@@ -185,9 +199,10 @@ def step(model, st, scheme, dt, tol_u, tol_r, max_iter):
         st.a[:] = st.a_n
         st.f_int[:] = st.f_int_n
         st.f_ext[:] = st.f_ext_n
+        st.inertia[:] = st.inertia_n
         return status
     # Energies: kinetic and stored at t1; dissipated and external work by the trapezoidal rule.
-    kin = 0.0
+    kin = rot_ke
     work = 0.0
     for d in range(st.u.shape[0]):
         kin += 0.5 * model.mass[d] * st.v[d] * st.v[d]
@@ -214,6 +229,9 @@ def initialize(model, st):
         m = model.mass[d]
         st.a[d] = (st.f_ext[d] - st.f_int[d]) / m if (m > 0.0 and model.free_index[d] >= 0) else 0.0
         kin += 0.5 * m * st.v[d] * st.v[d]
+    rigid_initial_accel(model, st)
+    st.inertia[:] = 0.0
+    kin += rigid_inertia(model, st, st.u, st.v, st.a, st.inertia, st.inertia_scale, st.matrix, 0.0, 0.0)
     st.energy[E_KINETIC] = kin
     st.energy[E_STRAIN] = strain
     st.power[0], st.power[1], st.power[2] = power, plane_power, _reaction_power(model, st)
