@@ -18,6 +18,19 @@ from .model import FEModel, ModelBuilder, new_state
 from .solver import Solver
 
 
+def _opensees_newmark_analysis(tol_u: float) -> None:
+    """The analysis both codes share: Newmark average acceleration, full Newton to an increment tolerance."""
+    import openseespy.opensees as ops
+
+    ops.constraints("Plain")
+    ops.numberer("RCM")
+    ops.system("BandGeneral")
+    ops.test("NormDispIncr", tol_u, 20)
+    ops.algorithm("Newton")
+    ops.integrator("Newmark", 0.5, 0.25)
+    ops.analysis("Transient")
+
+
 @dataclass(frozen=True)
 class Cable:
     """A straight cable along x between two pins, n_el tension-only bars."""
@@ -117,13 +130,7 @@ class Cable:
             load = self.mu_kg_m * h * self.gravity_mps2 + (self.load_N if k == self.mid else 0.0)
             if load:
                 ops.load(k + 1, 0.0, load, 0.0)
-        ops.constraints("Plain")
-        ops.numberer("RCM")
-        ops.system("BandGeneral")
-        ops.test("NormDispIncr", tol_u, 20)
-        ops.algorithm("Newton")
-        ops.integrator("Newmark", 0.5, 0.25)
-        ops.analysis("Transient")
+        _opensees_newmark_analysis(tol_u)
 
 
 @dataclass(frozen=True)
@@ -181,13 +188,7 @@ class Cantilever:
         ops.timeSeries("Path", 1, "-time", 0.0, self.ramp_s, 1.0e6, "-values", 0.0, 1.0, 1.0)
         ops.pattern("Plain", 1, 1)
         ops.load(self.n_el + 1, 0.0, 0.0, self.tip_load_N, 0.0, 0.0, 0.0)
-        ops.constraints("Plain")
-        ops.numberer("RCM")
-        ops.system("BandGeneral")
-        ops.test("NormDispIncr", tol_u, 20)
-        ops.algorithm("Newton")
-        ops.integrator("Newmark", 0.5, 0.25)
-        ops.analysis("Transient")
+        _opensees_newmark_analysis(tol_u)
         hist = np.zeros((n_steps + 1, 2))
         iters = 0
         for s in range(n_steps):
