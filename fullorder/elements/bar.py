@@ -10,7 +10,7 @@ the damper and a clamped force.
 
 from numba import njit
 
-from .common import add_block, axial_blocks, node_position, norm3
+from .common import add_axial, axial_blocks, chord
 
 
 @njit(cache=True, inline="always")
@@ -21,19 +21,11 @@ def bars_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
     """
     bars = model.bars
     strain, power = 0.0, 0.0
-    xi, xj, e, dv = scratch[0:3], scratch[3:6], scratch[6:9], scratch[9:12]
+    e, dv = scratch[6:9], scratch[9:12]
     for k in range(bars.ea.shape[0]):
         i, j = bars.nodes[k, 0], bars.nodes[k, 1]
-        node_position(model, u, i, xi)
-        node_position(model, u, j, xj)
-        for c in range(3):
-            e[c] = xj[c] - xi[c]
-            dv[c] = v[model.dof[j, c]] - v[model.dof[i, c]]
-        length = norm3(e)
-        for c in range(3):
-            e[c] /= length
+        length, ldot = chord(model, u, v, i, j, model.x0[i], scratch)
         l0 = bars.rest_length[k]
-        ldot = e[0] * dv[0] + e[1] * dv[1] + e[2] * dv[2]
         stiff = bars.ea[k] / l0
         n_el = stiff * (length - l0)
         damp = bars.damping[k] / l0
@@ -56,13 +48,8 @@ def bars_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
         power += (n - n_el) * ldot
         if n == 0.0 and not active:
             continue
-        for c in range(3):
-            f[model.dof[i, c]] -= n * e[c]
-            f[model.dof[j, c]] += n * e[c]
-        if ck != 0.0 or cc != 0.0:
+        with_matrix = ck != 0.0 or cc != 0.0
+        if with_matrix:
             axial_blocks(e, stiff + k_rate, n / length, damp, damp / length, dv, ck, cc, blk)
-            add_block(model, matrix, i, i, blk, 1.0)
-            add_block(model, matrix, j, j, blk, 1.0)
-            add_block(model, matrix, i, j, blk, -1.0)
-            add_block(model, matrix, j, i, blk, -1.0)
+        add_axial(model, f, matrix, i, j, n, e, blk, with_matrix)
     return strain, power

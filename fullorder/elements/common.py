@@ -46,3 +46,38 @@ def axial_blocks(e, k_axial, n_over_l, c_axial, geo_rate, dv, ck, cc, blk):
 @njit(cache=True, inline="always")
 def norm3(x):
     return math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
+
+
+@njit(cache=True, inline="always")
+def chord(model, u, v, i, j, anchor, scratch):
+    """Unit chord e (scratch[6:9]) from node i to node j (or to the fixed point `anchor` when j < 0),
+    relative velocity dv (scratch[9:12]); returns (length, rate of the length)."""
+    xi, xj, e, dv = scratch[0:3], scratch[3:6], scratch[6:9], scratch[9:12]
+    node_position(model, u, i, xi)
+    if j >= 0:
+        node_position(model, u, j, xj)
+    for c in range(3):
+        if j < 0:
+            xj[c] = anchor[c]
+        e[c] = xj[c] - xi[c]
+        dv[c] = (v[model.dof[j, c]] if j >= 0 else 0.0) - v[model.dof[i, c]]
+    length = norm3(e)
+    for c in range(3):
+        e[c] /= length
+    return length, e[0] * dv[0] + e[1] * dv[1] + e[2] * dv[2]
+
+
+@njit(cache=True, inline="always")
+def add_axial(model, f, matrix, i, j, n, e, blk, with_matrix):
+    """Scatter a two-node axial element: force n along e (tension positive) and its tangent block
+    (+ on the diagonal blocks, - off it); node j < 0 is a fixed anchor."""
+    for c in range(3):
+        f[model.dof[i, c]] -= n * e[c]
+        if j >= 0:
+            f[model.dof[j, c]] += n * e[c]
+    if with_matrix:
+        add_block(model, matrix, i, i, blk, 1.0)
+        if j >= 0:
+            add_block(model, matrix, j, j, blk, 1.0)
+            add_block(model, matrix, i, j, blk, -1.0)
+            add_block(model, matrix, j, i, blk, -1.0)

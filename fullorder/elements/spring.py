@@ -8,7 +8,7 @@ import math
 
 from numba import njit
 
-from .common import add_block, axial_blocks, node_position, norm3
+from .common import add_axial, axial_blocks, chord
 
 
 @njit(cache=True, inline="always")
@@ -38,21 +38,10 @@ def springs_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
     """Add the springs' internal forces to f and ck K + cc C to matrix; returns (energy, power)."""
     sp = model.springs
     energy, power = 0.0, 0.0
-    xi, xj, e, dv = scratch[0:3], scratch[3:6], scratch[6:9], scratch[9:12]
+    e, dv = scratch[6:9], scratch[9:12]
     for k in range(sp.rest_length.shape[0]):
         i, j = sp.nodes[k, 0], sp.nodes[k, 1]
-        node_position(model, u, i, xi)
-        if j >= 0:
-            node_position(model, u, j, xj)
-        for c in range(3):
-            if j < 0:
-                xj[c] = sp.anchor[k, c]
-            e[c] = xj[c] - xi[c]
-            dv[c] = (v[model.dof[j, c]] if j >= 0 else 0.0) - v[model.dof[i, c]]
-        length = norm3(e)
-        for c in range(3):
-            e[c] /= length
-        rate = e[0] * dv[0] + e[1] * dv[1] + e[2] * dv[2]
+        length, rate = chord(model, u, v, i, j, sp.anchor[k], scratch)
         fs, ks, es = _table(sp.table_x[k], sp.table_f[k], sp.table_len[k], length - sp.rest_length[k])
         p, cd = sp.exponent[k], sp.damping[k]
         fd = cd * math.copysign(abs(rate) ** p, rate)
@@ -61,16 +50,9 @@ def springs_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
         force_out[k] = n
         energy += es
         power += fd * rate
-        for c in range(3):
-            f[model.dof[i, c]] -= n * e[c]
-            if j >= 0:
-                f[model.dof[j, c]] += n * e[c]
-        if ck != 0.0 or cc != 0.0:
+        with_matrix = ck != 0.0 or cc != 0.0
+        if with_matrix:
             # The damper's direction dependence (rate = e . dv) enters like the bar's: dfd/drate / l.
             axial_blocks(e, ks, n / length, dfd, dfd / length, dv, ck, cc, blk)
-            add_block(model, matrix, i, i, blk, 1.0)
-            if j >= 0:
-                add_block(model, matrix, j, j, blk, 1.0)
-                add_block(model, matrix, i, j, blk, -1.0)
-                add_block(model, matrix, j, i, blk, -1.0)
+        add_axial(model, f, matrix, i, j, n, e, blk, with_matrix)
     return energy, power
