@@ -8,25 +8,31 @@ from .elements.contact import contacts_assemble
 from .elements.rigid_body import joints_assemble
 from .elements.segment_contact import segment_contacts_assemble
 from .elements.spring import springs_assemble
+from .elements.strut import struts_assemble
+from .elements.tire import tires_assemble
+from .elements.torsion_spring import torsion_springs_assemble
 
 
 @njit(cache=True)
 def assemble(model, st, u, v, f, matrix, ck, cc):
     """f = internal force at (u, v); matrix += ck K + cc C (skipped when both are zero).
 
-    Element forces land in st.bar_force, st.spring_force, st.contact_force, st.segment_force. Returns
-    (strain energy,
-    dissipated power, power of the moving plane)."""
+    Element forces land in st.bar_force, st.spring_force, st.contact_force, st.segment_force, and the
+    diagnostics in st.strut_out, st.tire_out, st.torsion_out. Returns (strain energy, dissipated
+    power, power of the moving plane)."""
     f[:] = 0.0
     scratch, blk = st.scratch, st.blk
     e1, p1 = bars_assemble(model, u, v, f, matrix, ck, cc, st.bar_force, scratch, blk)
     e2, p2 = springs_assemble(model, u, v, f, matrix, ck, cc, st.spring_force, scratch, blk)
     e3, p3, pp = contacts_assemble(model, u, v, st.plane, f, matrix, ck, cc, st.contact_force, scratch, blk)
-    e4, p4 = segment_contacts_assemble(model, u, v, f, matrix, ck, cc, st.segment_force, st.pair_work)
+    e4, p4 = segment_contacts_assemble(model, st, u, v, f, matrix, ck, cc)
     e5 = beams_assemble(model, u, st.u_n, st.rot, f, matrix, ck, st.beam_force, st.beam_stress, st.beam_work,
                         st.beam_vec, st.beam_q, st.beam_fa, st.beam_fb)
     e6, p6 = joints_assemble(model, st, u, v, f, matrix, ck, cc)
-    return e1 + e2 + e3 + e4 + e5 + e6, p1 + p2 + p3 + p4 + p6, pp
+    e7, p7 = struts_assemble(model, st, u, v, f, matrix, ck, cc)
+    e8, p8, pp8 = tires_assemble(model, st, u, v, f, matrix, ck, cc)
+    e9, p9 = torsion_springs_assemble(model, st, u, v, f, matrix, ck, cc)
+    return e1 + e2 + e3 + e4 + e5 + e6 + e7 + e8 + e9, p1 + p2 + p3 + p4 + p6 + p7 + p8 + p9, pp + pp8
 
 
 @njit(cache=True, inline="always")

@@ -31,11 +31,8 @@ class BarSet(NamedTuple):
 
 
 class SpringSet(NamedTuple):
-    """Nonlinear spring-dampers along the line between two nodes (or a node and a fixed anchor).
-
-    Force (tension positive) F = F_s(delta) + sign(ddelta) c |ddelta|^p with F_s a piecewise-linear
-    table of elongation delta = l - L0 (linear extrapolation beyond it).
-    """
+    """Nonlinear spring-dampers along the line between two nodes (or a node and a fixed anchor);
+    see elements/spring.py. Tables over the elongation delta = l - L0."""
     nodes: np.ndarray         # (n, 2) int; second node -1: anchored at `anchor`
     anchor: np.ndarray        # (n, 3) m
     rest_length: np.ndarray   # (n,) m
@@ -44,6 +41,10 @@ class SpringSet(NamedTuple):
     table_len: np.ndarray     # (n,) int, entries used
     damping: np.ndarray       # (n,) N (s/m)^p
     exponent: np.ndarray      # (n,) p >= 1
+    damping_shape: np.ndarray  # (n, k) damping multiplier on the table's grid (held beyond it)
+    shortening_ratio: np.ndarray  # (n,) damping multiplier while the spring shortens
+    friction: np.ndarray      # (n,) N, dry friction force
+    friction_velocity: np.ndarray  # (n,) m/s, its regularisation speed
 
 
 class PlaneContactSet(NamedTuple):
@@ -54,6 +55,54 @@ class PlaneContactSet(NamedTuple):
     friction: np.ndarray      # (n,) Coulomb coefficient
     slip_velocity: np.ndarray  # (n,) m/s, regularisation: full friction above about this slip speed
     onset: np.ndarray         # (n,) m, depth over which the penalty force starts quadratically
+    offset: np.ndarray        # (n,) m, stand-off height above the plane at which contact starts
+
+
+class StrutSet(NamedTuple):
+    """Oleo-pneumatic struts between a rigid body and an axle node; see elements/strut.py."""
+    nodes: np.ndarray         # (n, 2) int: body, axle
+    offset: np.ndarray        # (n, 3) m: strut top relative to the body node (global at the start)
+    axis: np.ndarray          # (n, 3) unit axis, top to axle (global at the start)
+    extended_length: np.ndarray  # (n,) m, top to axle at full extension
+    stroke: np.ndarray        # (n,) m, usable stroke
+    gas_preload: np.ndarray   # (n,) N, gas force at full extension P_0 A_a
+    gas_length: np.ndarray    # (n,) m, gas volume over piston area V_0 / A_a
+    gas_exponent: np.ndarray  # (n,) polytropic exponent
+    oil_stroke: np.ndarray    # (n, k) m, stroke grid of the orifice coefficient
+    oil_coefficient: np.ndarray  # (n, k) N s^2/m^2, rho A_h^3 / (2 C_d^2 A_n(s)^2)
+    oil_len: np.ndarray       # (n,) int entries used
+    rebound_ratio: np.ndarray  # (n,) oil coefficient multiplier while extending
+    seal_friction: np.ndarray  # (n,) N
+    bearing_friction: np.ndarray  # (n,) coefficient on the transverse force
+    friction_velocity: np.ndarray  # (n,) m/s
+    lateral_stiffness: np.ndarray  # (n,) N/m, penalty holding the axle on the axis
+    lateral_damping: np.ndarray  # (n,) N s/m
+    stop_stiffness: np.ndarray  # (n,) N/m, top-out and bottoming stops
+
+
+class TireSet(NamedTuple):
+    """Tires on the moving plane with the wheel's spin as a dof; see elements/tire.py."""
+    nodes: np.ndarray         # (n, 2) int: axle node, spin node (its component 0 is the tread's arc length)
+    radius: np.ndarray        # (n,) m, unloaded
+    table_x: np.ndarray       # (n, k) m, radial deflection grid
+    table_f: np.ndarray       # (n, k) N
+    table_len: np.ndarray     # (n,) int
+    damping: np.ndarray       # (n,) N s/m
+    damping_onset: np.ndarray  # (n,) m, deflection over which the damping is phased in
+    friction: np.ndarray      # (n,) Coulomb coefficient
+    slip_velocity: np.ndarray  # (n,) m/s
+    roll_axis: np.ndarray     # (n, 3) rolling direction (projected on the plane)
+
+
+class TorsionSpringSet(NamedTuple):
+    """Torsion spring-dampers about an axis between two 6-dof nodes; see elements/torsion_spring.py."""
+    nodes: np.ndarray         # (n, 2) int
+    axis: np.ndarray          # (n, 3) unit axis (global at the start, turning with node a)
+    ref: np.ndarray           # (n, 3) unit reference direction normal to the axis
+    table_x: np.ndarray       # (n, k) rad
+    table_m: np.ndarray       # (n, k) N m
+    table_len: np.ndarray     # (n,) int
+    damping: np.ndarray       # (n,) N m s
 
 
 class BeamSet(NamedTuple):
@@ -99,6 +148,8 @@ class SegmentContactSet(NamedTuple):
     friction: np.ndarray      # (n,) Coulomb coefficient for sliding along the cable
     slip_velocity: np.ndarray  # (n,) m/s
     onset: np.ndarray         # (n,) m
+    group_start: np.ndarray   # (n_groups + 1,) int: pairs of group g are group_start[g]:group_start[g + 1]
+    group_capture: np.ndarray  # (n_groups,) bool: the group turns into a ring at first touch
 
 
 class FEModel(NamedTuple):
@@ -116,6 +167,9 @@ class FEModel(NamedTuple):
     beams: BeamSet
     rigid: RigidBodySet
     joints: JointSet
+    struts: StrutSet
+    tires: TireSet
+    torsion_springs: TorsionSpringSet
     gravity: np.ndarray       # (3,) m/s^2
     load_times: np.ndarray    # (nt,) s
     load_dofs: np.ndarray     # (nl,) int
@@ -137,6 +191,10 @@ class FEState(NamedTuple):
     spring_force: np.ndarray  # (n_springs,) N
     contact_force: np.ndarray  # (n_contacts, 3) N on the node
     segment_force: np.ndarray  # (n_segment_contacts, 3) N on the node
+    segment_capture_t: np.ndarray  # (n_groups,) s, time each segment-contact group captured its node, -1 before
+    strut_out: np.ndarray     # (n_struts, 6) stroke m, rate m/s, axial, gas, oil, friction force N
+    tire_out: np.ndarray      # (n_tires, 5) normal, longitudinal, lateral force N, deflection m, slip m/s
+    torsion_out: np.ndarray   # (n_torsion, 2) angle rad, moment N m
     beam_force: np.ndarray    # (n_beams, 7) local: axial N, end i moments (3), end j moments (3)
     beam_stress: np.ndarray   # (n_beams,) Pa, von Mises at the extreme fibre
     rot: np.ndarray           # (n_nodes, 3, 3) rotation of each 6-dof node at the start of the step
@@ -159,6 +217,8 @@ class FEState(NamedTuple):
     matrix: np.ndarray        # (2 band + 1, n_free) band storage: A[band + i - j, j] = a_ij
     load_row: np.ndarray      # (n_loads,) scratch
     pres_row: np.ndarray      # (n_prescribed,) scratch
+    pres_user: np.ndarray     # (n_prescribed,) prescribed displacements at the step's end, from the user
+    pres_from_user: np.ndarray  # (1,) int: 1 -> the next steps take pres_user instead of the tables
     scratch: np.ndarray       # (12,) scratch for element kernels
     blk: np.ndarray           # (3, 3) scratch for element kernels
     pair_work: np.ndarray     # (48,) scratch for node-segment contact
@@ -169,6 +229,8 @@ class FEState(NamedTuple):
     beam_fb: np.ndarray       # (12,) scratch for beams
     rigid_work: np.ndarray    # (12, 3, 3) scratch for rigid bodies and joints
     rigid_vec: np.ndarray     # (24,) scratch for rigid bodies and joints
+    elem_work: np.ndarray     # (64,) scratch for struts and tires
+    elem_rot: np.ndarray      # (4, 3, 3) scratch for struts and torsion springs
 
 
 @dataclass
@@ -186,6 +248,10 @@ class ModelBuilder:
     beams: list = field(default_factory=list)
     rigid: list = field(default_factory=list)
     joints: list = field(default_factory=list)
+    struts: list = field(default_factory=list)
+    tires: list = field(default_factory=list)
+    torsion_springs: list = field(default_factory=list)
+    segment_groups: list = field(default_factory=list)
     loads: list = field(default_factory=list)
     prescribed: list = field(default_factory=list)
     gravity: tuple = (0.0, 0.0, 0.0)
@@ -288,44 +354,112 @@ class ModelBuilder:
         return len(self.joints) - 1
 
     def add_spring(self, i: int, j: int | None, elongation, force, damping: float = 0.0,
-                   exponent: float = 1.0, anchor=None, rest_length: float | None = None) -> int:
-        """Spring-damper between nodes i and j (or node i and a fixed anchor point)."""
+                   exponent: float = 1.0, anchor=None, rest_length: float | None = None, damping_shape=None,
+                   shortening_ratio: float = 1.0, friction: float = 0.0, friction_velocity: float = 0.01) -> int:
+        """Spring-damper between nodes i and j (or node i and a fixed anchor point): force table over
+        elongation [m -> N], damping [N (s/m)^p] times damping_shape on the same grid, exponent p,
+        damping multiplier while shortening, dry friction [N] regularised over friction_velocity [m/s]."""
         other = np.asarray(anchor, float) if j is None else self.nodes[j]
         l0 = float(np.linalg.norm(other - self.nodes[i])) if rest_length is None else rest_length
-        x = np.asarray(elongation, float)
-        if x.ndim != 1 or x.size < 2 or np.any(np.diff(x) <= 0):
-            raise ValueError("spring table: elongations must be a strictly increasing list of at least 2")
+        x = _table_grid(elongation, force, f"spring {len(self.springs)}")
+        shape = np.ones(x.size) if damping_shape is None else np.asarray(damping_shape, float)
+        if shape.shape != x.shape or np.any(shape < 0):
+            raise ValueError(f"spring {len(self.springs)}: damping_shape needs one non-negative value per elongation")
+        if damping < 0 or exponent < 1 or shortening_ratio < 0 or friction < 0 or friction_velocity <= 0:
+            raise ValueError(f"spring {len(self.springs)}: damping, shortening ratio and friction must be "
+                             "non-negative, exponent >= 1, friction velocity positive")
         self.springs.append((i, -1 if j is None else j, other if j is None else np.zeros(3), l0, x,
-                             np.asarray(force, float), damping, exponent))
+                             np.asarray(force, float), damping, exponent, shape, shortening_ratio, friction,
+                             friction_velocity))
         return len(self.springs) - 1
 
+    def add_strut(self, body: int, axle: int, top, stroke: float, gas_preload: float, gas_length: float,
+                  gas_exponent: float, oil_stroke, oil_coefficient, rebound_ratio: float = 1.0,
+                  seal_friction: float = 0.0, bearing_friction: float = 0.0, friction_velocity: float = 0.01,
+                  lateral_stiffness: float = 1e9, lateral_damping: float = 0.0, stop_stiffness: float = 1e8) -> int:
+        """Oleo-pneumatic strut from the point `top` [m, global] of rigid body `body` to the axle node,
+        fully extended as built (elements/strut.py gives the law and the units)."""
+        if not any(r[0] == body for r in self.rigid):
+            raise ValueError(f"strut: node {body} is not a rigid body")
+        axis = self.nodes[axle] - np.asarray(top, float)
+        length = float(np.linalg.norm(axis))
+        xs = _table_grid(oil_stroke, oil_coefficient, f"strut {len(self.struts)} oil table")
+        if length <= 0 or min(stroke, gas_preload, gas_length, friction_velocity, stop_stiffness) <= 0 or \
+                gas_exponent < 1 or gas_length <= stroke or np.any(np.asarray(oil_coefficient) < 0):
+            raise ValueError(f"strut {len(self.struts)}: length, stroke, gas preload, gas length (> stroke), "
+                             "friction velocity and stop stiffness must be positive, gas exponent >= 1, oil "
+                             "coefficients non-negative")
+        self.struts.append((body, axle, np.asarray(top, float) - self.nodes[body], axis / length, length, stroke,
+                            gas_preload, gas_length, gas_exponent, xs, np.asarray(oil_coefficient, float),
+                            rebound_ratio, seal_friction, bearing_friction, friction_velocity, lateral_stiffness,
+                            lateral_damping, stop_stiffness))
+        return len(self.struts) - 1
+
+    def add_tire(self, axle: int, radius: float, spin_inertia: float, deflection, force, damping: float = 0.0,
+                 damping_onset: float = 0.005, friction: float = 0.0, slip_velocity: float = 0.05,
+                 roll_axis=(1.0, 0.0, 0.0)) -> int:
+        """Tire on the axle node against the moving plane: radius [m], wheel spin inertia [kg m^2]
+        (a spin node is added), radial force table deflection [m] -> force [N], damping [N s/m]."""
+        if radius <= 0 or spin_inertia <= 0 or damping < 0 or damping_onset <= 0 or friction < 0 or slip_velocity <= 0:
+            raise ValueError(f"tire {len(self.tires)}: radius, spin inertia, damping onset and slip velocity "
+                             "must be positive, damping and friction non-negative")
+        xs = _table_grid(deflection, force, f"tire {len(self.tires)}")
+        spin = self.add_node(self.nodes[axle], 3, spin_inertia / radius ** 2)
+        self.fix(spin, (1, 2))
+        self.tires.append((axle, spin, radius, xs, np.asarray(force, float), damping, damping_onset, friction,
+                           slip_velocity, np.asarray(roll_axis, float) / np.linalg.norm(roll_axis)))
+        return len(self.tires) - 1
+
+    def add_torsion_spring(self, a: int, b: int, axis, ref, angle, moment, damping: float = 0.0) -> int:
+        """Torsion spring-damper about `axis` (global, turning with node a) between 6-dof nodes a and b:
+        moment table over the relative angle [rad -> N m], damping [N m s]; ref: a direction normal to
+        the axis from which the angle is measured (zero as built)."""
+        if self.node_ndof[a] != 6 or self.node_ndof[b] != 6:
+            raise ValueError(f"torsion spring {len(self.torsion_springs)}: both nodes need 6 dofs")
+        ax = np.asarray(axis, float) / np.linalg.norm(axis)
+        rf = np.asarray(ref, float) - np.dot(ref, ax) * ax
+        if np.linalg.norm(rf) < 1e-9 or damping < 0:
+            raise ValueError(f"torsion spring {len(self.torsion_springs)}: ref must not be along the axis, "
+                             "damping non-negative")
+        xs = _table_grid(angle, moment, f"torsion spring {len(self.torsion_springs)}")
+        self.torsion_springs.append((a, b, ax, rf / np.linalg.norm(rf), xs, np.asarray(moment, float), damping))
+        return len(self.torsion_springs) - 1
+
     def add_plane_contact(self, node: int, stiffness: float, damping: float = 0.0, friction: float = 0.0,
-                          slip_velocity: float = 0.01, onset: float = 1e-4) -> int:
+                          slip_velocity: float = 0.01, onset: float = 1e-4, offset: float = 0.0) -> int:
         """Contact of a node with the moving plane: penalty stiffness [N/m], Hunt-Crossley damping
-        [N s/m^2], Coulomb friction coefficient, slip speed [m/s] and onset depth [m]."""
+        [N s/m^2], Coulomb friction coefficient, slip speed [m/s], onset depth [m], stand-off [m]."""
         if stiffness <= 0 or onset <= 0 or slip_velocity <= 0 or damping < 0 or friction < 0:
             raise ValueError("plane contact: stiffness, onset and slip velocity must be positive, "
                              "damping and friction non-negative")
-        self.contacts.append((node, stiffness, damping, friction, slip_velocity, onset))
+        self.contacts.append((node, stiffness, damping, friction, slip_velocity, onset, offset))
         return len(self.contacts) - 1
 
     def add_segment_contact(self, node: int, a: int, b: int, radius: float, stiffness: float,
                             damping: float = 0.0, friction: float = 0.0, slip_velocity: float = 0.01,
-                            onset: float = 1e-4) -> int:
+                            onset: float = 1e-4, _group: bool = False) -> int:
         """Contact of a node with the segment between nodes a and b (contact radius [m], penalty
-        stiffness [N/m], Hunt-Crossley damping [N s/m^2], friction along the segment)."""
+        stiffness [N/m], Hunt-Crossley damping [N s/m^2], friction along the segment), a group of its own."""
+        if not _group:
+            self.segment_groups.append(False)
         if radius <= 0 or stiffness <= 0 or onset <= 0 or slip_velocity <= 0 or damping < 0 or friction < 0:
             raise ValueError("segment contact: radius, stiffness, onset and slip velocity must be positive, "
                              "damping and friction non-negative")
         if len({node, a, b}) != 3:
             raise ValueError(f"segment contact: node {node} and segment ({a}, {b}) must be three distinct nodes")
-        self.segment_contacts.append((node, a, b, radius, stiffness, damping, friction, slip_velocity, onset))
+        self.segment_contacts.append((node, a, b, radius, stiffness, damping, friction, slip_velocity, onset,
+                                      len(self.segment_groups) - 1))
         return len(self.segment_contacts) - 1
 
-    def add_cable_contact(self, node: int, cable_nodes, radius: float, stiffness: float, **kw) -> list[int]:
-        """Contact of a node with every segment of a cable given as its node sequence."""
-        return [self.add_segment_contact(node, a, b, radius, stiffness, **kw)
-                for a, b in zip(cable_nodes[:-1], cable_nodes[1:])]
+    def add_cable_contact(self, node: int, cable_nodes, radius: float, stiffness: float, capture: bool = False,
+                          **kw) -> int:
+        """Contact of a node with a cable given as its node sequence (one group: the closest segment
+        acts); capture: the cable is held in a ring of the contact radius once it touches (a hook
+        throat). Returns the group's index."""
+        self.segment_groups.append(bool(capture))
+        for a, b in zip(cable_nodes[:-1], cable_nodes[1:]):
+            self.add_segment_contact(node, a, b, radius, stiffness, _group=True, **kw)
+        return len(self.segment_groups) - 1
 
     def _check_component(self, node: int, c: int) -> None:
         if not 0 <= node < len(self.nodes):
@@ -357,8 +491,9 @@ class ModelBuilder:
             pairs += [(node, a), (node, b), (a, b)]
         for i, j, *_ in self.beams:
             pairs.append((i, j))
-        for i, j, *_ in self.joints:
-            pairs.append((i, j))
+        for items in (self.joints, self.struts, self.tires, self.torsion_springs):
+            for i, j, *_ in items:
+                pairs.append((i, j))
         rows, cols = [], []
         for k in range(n_nodes):
             ds = dof[k, : self.node_ndof[k]]
@@ -388,12 +523,33 @@ class ModelBuilder:
         springs = SpringSet(stack(self.springs, slice(0, 2), np.int64, (0, 2)),
                             np.array([s[2] for s in self.springs]).reshape(-1, 3), stack(self.springs, 3),
                             tx, tf, np.array([len(s[4]) for s in self.springs], dtype=np.int64),
-                            stack(self.springs, 6), stack(self.springs, 7))
-        contacts = PlaneContactSet(stack(self.contacts, 0, np.int64), stack(self.contacts, 1),
-                                   stack(self.contacts, 2), stack(self.contacts, 3), stack(self.contacts, 4),
-                                   stack(self.contacts, 5))
+                            stack(self.springs, 6), stack(self.springs, 7), _padded([s[8] for s in self.springs], kmax),
+                            *(stack(self.springs, k) for k in range(9, 12)))
+        contacts = PlaneContactSet(stack(self.contacts, 0, np.int64), *(stack(self.contacts, k) for k in range(1, 7)))
         sc = self.segment_contacts
-        segment_contacts = SegmentContactSet(stack(sc, slice(0, 3), np.int64, (0, 3)), *(stack(sc, k) for k in range(3, 9)))
+        groups = np.array([p[9] for p in sc], dtype=np.int64)
+        if np.any(np.diff(groups) < 0):
+            raise ValueError("segment contacts: the pairs of a group must be added together")
+        group_start = np.searchsorted(groups, np.arange(len(self.segment_groups) + 1)).astype(np.int64)
+        segment_contacts = SegmentContactSet(stack(sc, slice(0, 3), np.int64, (0, 3)), *(stack(sc, k) for k in range(3, 9)),
+                                             group_start, np.array(self.segment_groups, dtype=bool))
+        su = self.struts
+        koil = max([len(t[9]) for t in su], default=2)
+        struts = StrutSet(stack(su, slice(0, 2), np.int64, (0, 2)), np.array([t[2] for t in su]).reshape(-1, 3),
+                          np.array([t[3] for t in su]).reshape(-1, 3), *(stack(su, k) for k in range(4, 9)),
+                          _padded([t[9] for t in su], koil, extend=True), _padded([t[10] for t in su], koil),
+                          np.array([len(t[9]) for t in su], dtype=np.int64), *(stack(su, k) for k in range(11, 18)))
+        tr = self.tires
+        ktire = max([len(t[3]) for t in tr], default=2)
+        tires = TireSet(stack(tr, slice(0, 2), np.int64, (0, 2)), stack(tr, 2), _padded([t[3] for t in tr], ktire, extend=True),
+                        _padded([t[4] for t in tr], ktire), np.array([len(t[3]) for t in tr], dtype=np.int64),
+                        *(stack(tr, k) for k in range(5, 9)), np.array([t[9] for t in tr]).reshape(-1, 3))
+        ts = self.torsion_springs
+        ktor = max([len(t[4]) for t in ts], default=2)
+        torsion = TorsionSpringSet(stack(ts, slice(0, 2), np.int64, (0, 2)), np.array([t[2] for t in ts]).reshape(-1, 3),
+                                   np.array([t[3] for t in ts]).reshape(-1, 3), _padded([t[4] for t in ts], ktor, extend=True),
+                                   _padded([t[5] for t in ts], ktor), np.array([len(t[4]) for t in ts], dtype=np.int64),
+                                   stack(ts, 6))
         bm = self.beams
         beams = BeamSet(stack(bm, slice(0, 2), np.int64, (0, 2)), *(stack(bm, k) for k in range(2, 7)),
                         np.array([b[7] for b in bm]).reshape(-1, 3, 3), *(stack(bm, k) for k in range(8, 14)))
@@ -406,8 +562,26 @@ class ModelBuilder:
         load_times, load_dofs, load_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.loads])
         pres_times, pres_dofs, pres_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.prescribed])
         return FEModel(n, np.array(self.nodes).reshape(-1, 3), dof, mass, free, free_index, band, bars, springs,
-                       contacts, segment_contacts, beams, rigid, joints, np.asarray(self.gravity, float), load_times, load_dofs, load_values,
+                       contacts, segment_contacts, beams, rigid, joints, struts, tires, torsion, np.asarray(self.gravity, float),
+                       load_times, load_dofs, load_values,
                        pres_times, pres_dofs, pres_values)
+
+
+def _table_grid(x, y, what: str) -> np.ndarray:
+    x = np.asarray(x, float)
+    if x.ndim != 1 or x.size < 2 or np.any(np.diff(x) <= 0) or np.shape(y) != x.shape:
+        raise ValueError(f"{what}: the table needs a strictly increasing grid of at least 2 points and one value per point")
+    return x
+
+
+def _padded(rows, width: int, extend: bool = False) -> np.ndarray:
+    """Rows of different lengths in one (n, width) array; a grid (extend) continues past its end."""
+    out = np.zeros((len(rows), width))
+    for m, r in enumerate(rows):
+        out[m, : len(r)] = r
+        if extend and len(r) < width:
+            out[m, len(r):] = r[-1] + np.arange(1, width - len(r) + 1)
+    return out
 
 
 def _merge_tables(items):
@@ -427,14 +601,33 @@ def new_state(model: FEModel) -> FEState:
         bar_force=np.zeros(model.bars.ea.size), spring_force=np.zeros(model.springs.damping.size),
         contact_force=np.zeros((model.contacts.nodes.size, 3)),
         segment_force=np.zeros((model.segment_contacts.radius.size, 3)),
+        segment_capture_t=-np.ones(model.segment_contacts.group_capture.size),
+        strut_out=np.zeros((model.struts.stroke.size, 6)), tire_out=np.zeros((model.tires.radius.size, 5)),
+        torsion_out=np.zeros((model.torsion_springs.damping.size, 2)),
         beam_force=np.zeros((model.beams.length.size, 7)), beam_stress=np.zeros(model.beams.length.size),
         rot=np.tile(np.eye(3), (model.x0.shape[0], 1, 1)), inertia=z(), inertia_n=z(), inertia_scale=z(),
         plane=np.array([0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0]),
         energy=np.zeros(N_ENERGY), power=np.zeros(3), iterations=np.zeros(1, np.int64), residual=np.zeros(1),
         u_n=z(), v_n=z(), a_n=z(), f_int_n=z(), f_ext_n=z(), r=z(), rhs=np.zeros(nf),
         matrix=np.zeros((2 * model.band + 1, nf)), load_row=np.zeros(model.load_dofs.size),
-        pres_row=np.zeros(model.pres_dofs.size), scratch=np.zeros(12), blk=np.zeros((3, 3)),
+        pres_row=np.zeros(model.pres_dofs.size), pres_user=np.zeros(model.pres_dofs.size),
+        pres_from_user=np.zeros(1, np.int64), scratch=np.zeros(12), blk=np.zeros((3, 3)),
         pair_work=np.zeros(48), beam_work=np.zeros((12, 3, 3)), beam_vec=np.zeros(40),
         beam_q=np.zeros(12), beam_fa=np.zeros(12), beam_fb=np.zeros(12),
-        rigid_work=np.zeros((12, 3, 3)), rigid_vec=np.zeros(24),
+        rigid_work=np.zeros((12, 3, 3)), rigid_vec=np.zeros(24), elem_work=np.zeros(64),
+        elem_rot=np.zeros((4, 3, 3)),
     )
+
+
+def transfer_state(src: FEState, dst_model: FEModel, n_nodes: int) -> FEState:
+    """A state for dst_model that continues src on the first n_nodes nodes (same nodes and dofs in
+    both models: a model rebuilt with other parts after them); the other nodes start at rest as built.
+    Time, energies and the moving plane carry over."""
+    dst = new_state(dst_model)
+    n = int(dst_model.dof[n_nodes - 1].max()) + 1
+    for name in ("u", "u_n", "v", "a", "f_user", "inertia", "inertia_scale"):
+        getattr(dst, name)[:n] = getattr(src, name)[:n]
+    dst.rot[:n_nodes] = src.rot[:n_nodes]
+    for name in ("t", "plane", "energy", "power"):
+        getattr(dst, name)[:] = getattr(src, name)
+    return dst

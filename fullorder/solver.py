@@ -34,19 +34,29 @@ class Solver:
         """Make the initial accelerations and forces consistent with u, v at st.t."""
         initialize(self.model, st)
 
-    def step(self, st: FEState, user_load: np.ndarray | None = None) -> None:
-        """Advance by dt (cutting the step if needed); user_load: extra external force (n_dof)."""
+    def step(self, st: FEState, user_load: np.ndarray | None = None, prescribed: np.ndarray | None = None) -> None:
+        """Advance by dt (cutting the step if needed); user_load: extra external force (n_dof);
+        prescribed: the prescribed dofs' displacements at the step's end (in model.pres_dofs order)
+        instead of their tables (a cut step interpolates them linearly)."""
         st.f_user[:] = 0.0 if user_load is None else user_load
-        self._advance(st, self.dt, 0)
+        if prescribed is None:
+            st.pres_from_user[0] = 0
+            self._advance(st, self.dt, 0, None, None)
+        else:
+            st.pres_from_user[0] = 1
+            self._advance(st, self.dt, 0, st.u[self.model.pres_dofs].copy(), np.asarray(prescribed, float))
 
-    def _advance(self, st: FEState, dt: float, depth: int) -> None:
+    def _advance(self, st: FEState, dt: float, depth: int, start, end) -> None:
+        if end is not None:
+            st.pres_user[:] = end
         status = step(self.model, st, self.scheme, dt, self.tol_u, self.tol_r, self.max_iter)
         if status == STEP_OK:
             return
         if depth >= self.max_cuts:
             raise FEMConvergenceError(self._diagnose(st, dt, status))
-        self._advance(st, 0.5 * dt, depth + 1)
-        self._advance(st, 0.5 * dt, depth + 1)
+        mid = None if end is None else 0.5 * (start + end)
+        self._advance(st, 0.5 * dt, depth + 1, start, mid)
+        self._advance(st, 0.5 * dt, depth + 1, mid, end)
 
     def _diagnose(self, st: FEState, dt: float, status: int) -> str:
         why = "a pivot collapsed in the banded solve" if status == STEP_PIVOT else (

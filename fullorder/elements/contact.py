@@ -1,7 +1,8 @@
 """Penalty contact of nodes with a moving plane, with regularised Coulomb friction.
 
 The plane (state.plane) is a point p, a unit normal n pointing to the free side, and a velocity.
-A node is in contact when its penetration d = -(x - p) . n is positive. The normal force along n is
+A node is in contact when its penetration d = h0 - (x - p) . n is positive (h0: a stand-off, the
+height at which it rests, such as a pendant's wire supports). The normal force along n is
 Fn = F_s(d) + lam d dd/dt (Hunt-Crossley damping; clipped at zero, so contact never pulls), with a
 penalty spring that starts quadratically over the onset depth d0 and is linear beyond it:
 F_s = k d^2 / (2 d0) for d < d0, k (d - d0/2) after. Force and stiffness are then continuous at
@@ -29,7 +30,7 @@ def contacts_assemble(model, u, v, plane, f, matrix, ck, cc, force_out, scratch,
         node = cs.nodes[k]
         node_position(model, u, node, x)
         d = model.dof[node]
-        gap = (x[0] - plane[0]) * nx + (x[1] - plane[1]) * ny + (x[2] - plane[2]) * nz
+        gap = (x[0] - plane[0]) * nx + (x[1] - plane[1]) * ny + (x[2] - plane[2]) * nz - cs.offset[k]
         force_out[k, 0] = force_out[k, 1] = force_out[k, 2] = 0.0
         if gap >= 0.0:
             continue

@@ -7,6 +7,13 @@ F_s(R - d) + lam (R - d) d(R - d)/dt (the plane contact's law: quadratic onset, 
 damping), and regularised Coulomb friction opposes the node's slip relative to the cable at c, so
 the cable slides through the throat. The reaction goes to a and b in the ratio (1 - s) : s.
 The 9 x 9 tangent is a central difference of the pair's force (only active pairs pay for it).
+
+Pairs come in groups (one node against the segments of one cable); in each group only the pair
+closest to the node acts, so the node crossing from one segment to the next feels one contact. A
+capturing group (the hook's throat against a pendant) turns into a ring when the node first touches
+its cable: from then on the force holds the node within R of the cable (the same law with the
+penetration d - R, pulling), the cable still free to slide through it. state.segment_capture_t holds
+the capture time of each group (-1 before).
 """
 
 import math
@@ -18,9 +25,9 @@ _FD_STEP_MPS = 1e-7
 
 
 @njit(cache=True, inline="always")
-def _pair_force(pos, vel, radius, kn, lam, mu, vs, d0, out):
-    """Force on the node (out[0:3]) and the segment parameter s of a pair from the stacked positions
-    and velocities (node, a, b); returns (active, s, stored energy, dissipated power)."""
+def _closest(pos):
+    """(segment parameter s, offset of the node from it (3), distance) of the node's closest point
+    on the segment."""
     ex, ey, ez = pos[6] - pos[3], pos[7] - pos[4], pos[8] - pos[5]
     length2 = ex * ex + ey * ey + ez * ez
     s = ((pos[0] - pos[3]) * ex + (pos[1] - pos[4]) * ey + (pos[2] - pos[5]) * ez) / length2
@@ -28,16 +35,24 @@ def _pair_force(pos, vel, radius, kn, lam, mu, vs, d0, out):
     dx = pos[0] - (pos[3] + s * ex)
     dy = pos[1] - (pos[4] + s * ey)
     dz = pos[2] - (pos[5] + s * ez)
-    dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+    return s, dx, dy, dz, math.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@njit(cache=True, inline="always")
+def _pair_force(pos, vel, mode, radius, kn, lam, mu, vs, d0, out):
+    """Force on the node (out[0:3]) and the segment parameter s of a pair from the stacked positions
+    and velocities (node, a, b); mode 1: contact pushes the node out, -1: a ring holds it in.
+    Returns (active, s, stored energy, dissipated power)."""
+    s, dx, dy, dz, dist = _closest(pos)
     out[0] = out[1] = out[2] = 0.0
-    if dist >= radius or dist == 0.0:
+    pen = mode * (radius - dist)
+    if pen <= 0.0 or dist == 0.0:
         return False, s, 0.0, 0.0
-    nx, ny, nz = dx / dist, dy / dist, dz / dist
+    nx, ny, nz = mode * dx / dist, mode * dy / dist, mode * dz / dist
     # Relative velocity of the node against the cable's material point at c.
     rv0 = vel[0] - ((1.0 - s) * vel[3] + s * vel[6])
     rv1 = vel[1] - ((1.0 - s) * vel[4] + s * vel[7])
     rv2 = vel[2] - ((1.0 - s) * vel[5] + s * vel[8])
-    pen = radius - dist
     pen_rate = -(rv0 * nx + rv1 * ny + rv2 * nz)
     if pen < d0:
         fs, es = 0.5 * kn * pen * pen / d0, kn * pen ** 3 / (6.0 * d0)
@@ -75,19 +90,38 @@ def _scatter_force(model, f, pair_nodes, force, s):
             f[d[c]] -= weights[m] * force[c]
 
 
-@njit(cache=True)
-def segment_contacts_assemble(model, u, v, f, matrix, ck, cc, force_out, work):
-    """Add node-segment contact forces to f and ck K + cc C to matrix (central differences).
-    work: (48,) scratch. Returns (stored energy, dissipated power)."""
+@njit(cache=True, inline="always")
+def _nearest_pair(model, u, v, g, pos, vel):
+    """Index of the group's pair closest to its node (positions and velocities left in pos, vel)."""
     sc = model.segment_contacts
+    best, best_d = -1, math.inf
+    for k in range(sc.group_start[g], sc.group_start[g + 1]):
+        _gather(model, u, v, sc.nodes[k], pos, vel)
+        d = _closest(pos)[4] - sc.radius[k]
+        if d < best_d:
+            best, best_d = k, d
+    _gather(model, u, v, sc.nodes[best], pos, vel)
+    return best
+
+
+@njit(cache=True)
+def segment_contacts_assemble(model, st, u, v, f, matrix, ck, cc):
+    """Add node-segment contact forces to f and ck K + cc C to matrix (central differences), the
+    closest pair of each group. Returns (stored energy, dissipated power)."""
+    sc = model.segment_contacts
+    force_out, work = st.segment_force, st.pair_work
     energy, power = 0.0, 0.0
     pos, vel, frc, fp, fm = work[0:9], work[9:18], work[18:21], work[21:24], work[24:27]
     band = model.band
-    for k in range(sc.radius.shape[0]):
+    force_out[:] = 0.0
+    for g in range(sc.group_start.shape[0] - 1):
+        if sc.group_start[g + 1] == sc.group_start[g]:
+            continue
+        k = _nearest_pair(model, u, v, g, pos, vel)
         pair = sc.nodes[k]
-        _gather(model, u, v, pair, pos, vel)
+        mode = -1.0 if st.segment_capture_t[g] >= 0.0 else 1.0
         args = (sc.radius[k], sc.stiffness[k], sc.damping[k], sc.friction[k], sc.slip_velocity[k], sc.onset[k])
-        active, s, es, pw = _pair_force(pos, vel, args[0], args[1], args[2], args[3], args[4], args[5], frc)
+        active, s, es, pw = _pair_force(pos, vel, mode, args[0], args[1], args[2], args[3], args[4], args[5], frc)
         force_out[k, 0], force_out[k, 1], force_out[k, 2] = frc[0], frc[1], frc[2]
         if not active:
             continue
@@ -107,9 +141,9 @@ def segment_contacts_assemble(model, u, v, f, matrix, ck, cc, force_out, work):
                 h = _FD_STEP_M if kind == 0 else _FD_STEP_MPS
                 keep = arr[j]
                 arr[j] = keep + h
-                _, sp, _, _ = _pair_force(pos, vel, args[0], args[1], args[2], args[3], args[4], args[5], fp)
+                _, sp, _, _ = _pair_force(pos, vel, mode, args[0], args[1], args[2], args[3], args[4], args[5], fp)
                 arr[j] = keep - h
-                _, sm, _, _ = _pair_force(pos, vel, args[0], args[1], args[2], args[3], args[4], args[5], fm)
+                _, sm, _, _ = _pair_force(pos, vel, mode, args[0], args[1], args[2], args[3], args[4], args[5], fm)
                 arr[j] = keep
                 pc = model.free_index[model.dof[pair[j // 3], j % 3]]
                 if pc < 0:
@@ -125,3 +159,18 @@ def segment_contacts_assemble(model, u, v, f, matrix, ck, cc, force_out, work):
                         deriv = -(wp * fp[c] - wm * fm[c]) / (2.0 * h)
                         matrix[band + pr - pc, pc] += coefs[kind] * deriv
     return energy, power
+
+
+@njit(cache=True)
+def update_captures(model, st, t):
+    """After a converged step: a capturing group whose node touches its cable is captured at t."""
+    sc = model.segment_contacts
+    pos, vel = st.pair_work[0:9], st.pair_work[9:18]
+    for g in range(sc.group_start.shape[0] - 1):
+        if not sc.group_capture[g] or st.segment_capture_t[g] >= 0.0:
+            continue
+        if sc.group_start[g + 1] == sc.group_start[g]:
+            continue
+        k = _nearest_pair(model, st.u, st.v, g, pos, vel)
+        if _closest(pos)[4] < sc.radius[k]:
+            st.segment_capture_t[g] = t

@@ -1,7 +1,11 @@
 """Nonlinear spring-damper along the line between two nodes, or a node and a fixed anchor.
 
-Tension-positive force F = F_s(delta) + sign(rate) c |rate|^p, delta = l - L0, F_s a piecewise-linear
-table extrapolated linearly (hydraulic dampers with p = 2, oleo struts, hold-down dampers).
+Tension-positive force F = F_s(delta) + c phi(delta) r sign(rate) |rate|^p + F_f rate / sqrt(rate^2 + v_f^2)
+with delta = l - L0, F_s a piecewise-linear table extrapolated linearly, phi(delta) a piecewise-linear
+damping shape on the same grid (held beyond it: an orifice whose area follows the stroke, such as a
+metering pin or the arresting engine's constant-runout valve), r = 1 when lengthening and r_s when
+shortening (check valves, rebound orifices), and F_f a regularised dry friction (seals). Hydraulic
+dampers have p = 2.
 """
 
 import math
@@ -12,7 +16,7 @@ from .common import add_axial, axial_blocks, chord
 
 
 @njit(cache=True, inline="always")
-def _table(xs, fs, n, x):
+def table_value(xs, fs, n, x):
     """(F(x), dF/dx, integral of F from 0 to x) of a piecewise-linear table, linear beyond its ends."""
     i = 0
     while i < n - 2 and xs[i + 1] < x:
@@ -34,6 +38,20 @@ def _table(xs, fs, n, x):
 
 
 @njit(cache=True, inline="always")
+def _shape(xs, ys, n, x):
+    """(phi(x), dphi/dx) of a piecewise-linear table held constant beyond its ends."""
+    if x <= xs[0]:
+        return ys[0], 0.0
+    if x >= xs[n - 1]:
+        return ys[n - 1], 0.0
+    i = 0
+    while xs[i + 1] < x:
+        i += 1
+    slope = (ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i])
+    return ys[i] + slope * (x - xs[i]), slope
+
+
+@njit(cache=True, inline="always")
 def springs_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
     """Add the springs' internal forces to f and ck K + cc C to matrix; returns (energy, power)."""
     sp = model.springs
@@ -42,17 +60,28 @@ def springs_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
     for k in range(sp.rest_length.shape[0]):
         i, j = sp.nodes[k, 0], sp.nodes[k, 1]
         length, rate = chord(model, u, v, i, j, sp.anchor[k], scratch)
-        fs, ks, es = _table(sp.table_x[k], sp.table_f[k], sp.table_len[k], length - sp.rest_length[k])
-        p, cd = sp.exponent[k], sp.damping[k]
-        fd = cd * math.copysign(abs(rate) ** p, rate)
+        delta = length - sp.rest_length[k]
+        n_tab = sp.table_len[k]
+        fs, ks, es = table_value(sp.table_x[k], sp.table_f[k], n_tab, delta)
+        phi, dphi = _shape(sp.table_x[k], sp.damping_shape[k], n_tab, delta)
+        p = sp.exponent[k]
+        cd = sp.damping[k] * phi * (sp.shortening_ratio[k] if rate < 0.0 else 1.0)
+        mag = abs(rate) ** p
+        fd = cd * math.copysign(mag, rate)
         dfd = cd * p * abs(rate) ** (p - 1.0) if (p == 1.0 or rate != 0.0) else 0.0
-        n = fs + fd
+        vf = sp.friction_velocity[k]
+        root = math.sqrt(rate * rate + vf * vf)
+        ff = sp.friction[k] * rate / root
+        dff = sp.friction[k] * vf * vf / (root * root * root)
+        n = fs + fd + ff
         force_out[k] = n
         energy += es
-        power += fd * rate
+        power += (fd + ff) * rate
         with_matrix = ck != 0.0 or cc != 0.0
         if with_matrix:
-            # The damper's direction dependence (rate = e . dv) enters like the bar's: dfd/drate / l.
-            axial_blocks(e, ks, n / length, dfd, dfd / length, dv, ck, cc, blk)
+            # The damper's direction dependence (rate = e . dv) enters like the bar's: dF/drate / l.
+            k_shape = (sp.damping[k] * dphi * (sp.shortening_ratio[k] if rate < 0.0 else 1.0)
+                       * math.copysign(mag, rate))
+            axial_blocks(e, ks + k_shape, n / length, dfd + dff, (dfd + dff) / length, dv, ck, cc, blk)
         add_axial(model, f, matrix, i, j, n, e, blk, with_matrix)
     return energy, power

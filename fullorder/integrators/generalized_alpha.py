@@ -21,6 +21,7 @@ from numba import njit
 from ..assembly import assemble, external_force, table_at
 from ..elements.beam import update_rotations
 from ..elements.rigid_body import rigid_inertia, rigid_initial_accel
+from ..elements.segment_contact import update_captures
 from ..linalg import band_lu_solve
 from ..model import E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN
 
@@ -149,7 +150,10 @@ def step(model, st, scheme, dt, tol_u, tol_r, max_iter):
     for d in range(st.u.shape[0]):  # constant-acceleration predictor (static: the last state)
         st.u[d] = st.u_n[d] + scheme.inertia * (dt * st.v_n[d] + 0.5 * dt * dt * st.a_n[d])
     if model.pres_dofs.shape[0] > 0:
-        table_at(model.pres_times, model.pres_values, t1, st.pres_row)
+        if st.pres_from_user[0] == 1:
+            st.pres_row[:] = st.pres_user
+        else:
+            table_at(model.pres_times, model.pres_values, t1, st.pres_row)
         for m in range(model.pres_dofs.shape[0]):
             st.u[model.pres_dofs[m]] = st.pres_row[m]
     ck = 1.0 - scheme.alpha_f
@@ -214,6 +218,7 @@ def step(model, st, scheme, dt, tol_u, tol_r, max_iter):
     st.energy[E_EXTERNAL] += work + 0.5 * (st.power[1] + plane_power + st.power[2] + reaction) * dt
     st.power[0], st.power[1], st.power[2] = power, plane_power, reaction
     update_rotations(model, st)
+    update_captures(model, st, t1)
     st.t[0] = t1
     return STEP_OK
 
