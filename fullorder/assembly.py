@@ -7,6 +7,7 @@ from .elements.beam import beams_assemble
 from .elements.contact import contacts_assemble
 from .elements.rigid_body import joints_assemble
 from .elements.segment_contact import segment_contacts_assemble
+from .elements.sheave_cable import sheave_cables_assemble
 from .elements.spring import springs_assemble
 from .elements.strut import struts_assemble
 from .elements.tire import tires_assemble
@@ -27,12 +28,14 @@ def assemble(model, st, u, v, f, matrix, ck, cc):
     e3, p3, pp = contacts_assemble(model, u, v, st.plane, f, matrix, ck, cc, st.contact_force, scratch, blk)
     e4, p4 = segment_contacts_assemble(model, st, u, v, f, matrix, ck, cc)
     e5 = beams_assemble(model, u, st.u_n, st.rot, f, matrix, ck, st.beam_force, st.beam_stress, st.beam_work,
-                        st.beam_vec, st.beam_q, st.beam_fa, st.beam_fb)
+                        st.beam_vec, st.beam_q, st.beam_fa, st.beam_fb, st.beam_jac)
     e6, p6 = joints_assemble(model, st, u, v, f, matrix, ck, cc)
     e7, p7 = struts_assemble(model, st, u, v, f, matrix, ck, cc)
     e8, p8, pp8 = tires_assemble(model, st, u, v, f, matrix, ck, cc)
     e9, p9 = torsion_springs_assemble(model, st, u, v, f, matrix, ck, cc)
-    return e1 + e2 + e3 + e4 + e5 + e6 + e7 + e8 + e9, p1 + p2 + p3 + p4 + p6 + p7 + p8 + p9, pp + pp8
+    e10, p10 = sheave_cables_assemble(model, st, u, v, f, matrix, ck, cc)
+    return (e1 + e2 + e3 + e4 + e5 + e6 + e7 + e8 + e9 + e10, p1 + p2 + p3 + p4 + p6 + p7 + p8 + p9 + p10,
+            pp + pp8)
 
 
 @njit(cache=True, inline="always")

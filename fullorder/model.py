@@ -58,6 +58,18 @@ class PlaneContactSet(NamedTuple):
     offset: np.ndarray        # (n,) m, stand-off height above the plane at which contact starts
 
 
+class SheaveCableSet(NamedTuple):
+    """Cables from a node over a fixed sheave onto an unfolded below-deck line; elements/sheave_cable.py."""
+    nodes: np.ndarray         # (n, 2) int: node above deck, first node on the line
+    sheave: np.ndarray        # (n, 3) m, sheave point
+    line_origin: np.ndarray   # (n, 3) m, the sheave's image on the line
+    line_axis: np.ndarray     # (n, 3) unit direction of the line, away from the sheave
+    ea: np.ndarray            # (n,) N
+    rest_length: np.ndarray   # (n,) m
+    damping: np.ndarray       # (n,) N s
+    damping_onset: np.ndarray  # (n,) strain over which the damper engages
+
+
 class StrutSet(NamedTuple):
     """Oleo-pneumatic struts between a rigid body and an axle node; see elements/strut.py."""
     nodes: np.ndarray         # (n, 2) int: body, axle
@@ -120,6 +132,7 @@ class BeamSet(NamedTuple):
     j: np.ndarray             # (n,) m^4, torsion constant
     c2: np.ndarray            # (n,) m, extreme fibre distance along local axis 2
     c3: np.ndarray            # (n,) m, along local axis 3
+    exact_tangent: np.ndarray  # (n,) bool: full central-difference tangent, else the cheap one (elements/beam.py)
 
 
 class RigidBodySet(NamedTuple):
@@ -167,6 +180,7 @@ class FEModel(NamedTuple):
     beams: BeamSet
     rigid: RigidBodySet
     joints: JointSet
+    sheave_cables: SheaveCableSet
     struts: StrutSet
     tires: TireSet
     torsion_springs: TorsionSpringSet
@@ -191,6 +205,7 @@ class FEState(NamedTuple):
     spring_force: np.ndarray  # (n_springs,) N
     contact_force: np.ndarray  # (n_contacts, 3) N on the node
     segment_force: np.ndarray  # (n_segment_contacts, 3) N on the node
+    sheave_force: np.ndarray  # (n_sheave_cables,) N tension
     segment_capture_t: np.ndarray  # (n_groups,) s, time each segment-contact group captured its node, -1 before
     strut_out: np.ndarray     # (n_struts, 6) stroke m, rate m/s, axial, gas, oil, friction force N
     tire_out: np.ndarray      # (n_tires, 5) normal, longitudinal, lateral force N, deflection m, slip m/s
@@ -227,6 +242,7 @@ class FEState(NamedTuple):
     beam_q: np.ndarray        # (12,) scratch for beams
     beam_fa: np.ndarray       # (12,) scratch for beams
     beam_fb: np.ndarray       # (12,) scratch for beams
+    beam_jac: np.ndarray      # (7, 12) scratch for beams: deformation Jacobian
     rigid_work: np.ndarray    # (12, 3, 3) scratch for rigid bodies and joints
     rigid_vec: np.ndarray     # (24,) scratch for rigid bodies and joints
     elem_work: np.ndarray     # (64,) scratch for struts and tires
@@ -248,6 +264,7 @@ class ModelBuilder:
     beams: list = field(default_factory=list)
     rigid: list = field(default_factory=list)
     joints: list = field(default_factory=list)
+    sheave_cables: list = field(default_factory=list)
     struts: list = field(default_factory=list)
     tires: list = field(default_factory=list)
     torsion_springs: list = field(default_factory=list)
@@ -304,7 +321,7 @@ class ModelBuilder:
 
     def add_beam(self, i: int, j: int, youngs: float, shear: float, area: float, i2: float, i3: float,
                  torsion: float, c2: float, c3: float, axis2=(0.0, 0.0, 1.0), mass_per_length: float = 0.0,
-                 rotary_per_length: float = 0.0) -> int:
+                 rotary_per_length: float = 0.0, exact_tangent: bool = True) -> int:
         """Corotational beam between 6-dof nodes i and j. Section: area [m^2], second moments i2, i3 about
         the local axes 2, 3 [m^4], torsion constant [m^4], extreme fibre distances c2, c3 [m]; axis2: a
         direction giving local axis 2 (made normal to the chord). Mass lumped half to each end, with
@@ -322,7 +339,7 @@ class ModelBuilder:
         e2 /= np.linalg.norm(e2)
         frame = np.column_stack([e1, e2, np.cross(e1, e2)])
         self.beams.append((i, j, length, youngs * area, shear * torsion, youngs * i2, youngs * i3, frame,
-                           area, i2, i3, torsion, c2, c3))
+                           area, i2, i3, torsion, c2, c3, exact_tangent))
         for n in (i, j):
             self.add_mass(n, 0.5 * mass_per_length * length, (0.5 * rotary_per_length * length,) * 3)
         return len(self.beams) - 1
@@ -372,6 +389,20 @@ class ModelBuilder:
                              np.asarray(force, float), damping, exponent, shape, shortening_ratio, friction,
                              friction_velocity))
         return len(self.springs) - 1
+
+    def add_sheave_cable(self, i: int, j: int, sheave, line_origin, line_axis, ea: float, damping: float = 0.0,
+                         damping_onset: float = 1e-5) -> int:
+        """Tension-only cable from node i over the fixed point `sheave` [m] to node j on the unfolded
+        line from `line_origin` along `line_axis`; rest length as built. EA [N], damping [N s]."""
+        a = np.asarray(line_axis, float) / np.linalg.norm(line_axis)
+        length = float(np.linalg.norm(self.nodes[i] - np.asarray(sheave, float))
+                       + np.dot(a, self.nodes[j] - np.asarray(line_origin, float)))
+        if ea <= 0 or damping < 0 or damping_onset <= 0 or length <= 0:
+            raise ValueError(f"sheave cable {len(self.sheave_cables)}: EA, damping onset and length must be "
+                             "positive, damping non-negative")
+        self.sheave_cables.append((i, j, np.asarray(sheave, float), np.asarray(line_origin, float), a, ea, length,
+                                   damping, damping_onset))
+        return len(self.sheave_cables) - 1
 
     def add_strut(self, body: int, axle: int, top, stroke: float, gas_preload: float, gas_length: float,
                   gas_exponent: float, oil_stroke, oil_coefficient, rebound_ratio: float = 1.0,
@@ -491,7 +522,7 @@ class ModelBuilder:
             pairs += [(node, a), (node, b), (a, b)]
         for i, j, *_ in self.beams:
             pairs.append((i, j))
-        for items in (self.joints, self.struts, self.tires, self.torsion_springs):
+        for items in (self.joints, self.sheave_cables, self.struts, self.tires, self.torsion_springs):
             for i, j, *_ in items:
                 pairs.append((i, j))
         rows, cols = [], []
@@ -533,6 +564,10 @@ class ModelBuilder:
         group_start = np.searchsorted(groups, np.arange(len(self.segment_groups) + 1)).astype(np.int64)
         segment_contacts = SegmentContactSet(stack(sc, slice(0, 3), np.int64, (0, 3)), *(stack(sc, k) for k in range(3, 9)),
                                              group_start, np.array(self.segment_groups, dtype=bool))
+        sh = self.sheave_cables
+        sheave_cables = SheaveCableSet(stack(sh, slice(0, 2), np.int64, (0, 2)),
+                                       *(np.array([c[k] for c in sh]).reshape(-1, 3) for k in (2, 3, 4)),
+                                       *(stack(sh, k) for k in range(5, 9)))
         su = self.struts
         koil = max([len(t[9]) for t in su], default=2)
         struts = StrutSet(stack(su, slice(0, 2), np.int64, (0, 2)), np.array([t[2] for t in su]).reshape(-1, 3),
@@ -552,7 +587,8 @@ class ModelBuilder:
                                    stack(ts, 6))
         bm = self.beams
         beams = BeamSet(stack(bm, slice(0, 2), np.int64, (0, 2)), *(stack(bm, k) for k in range(2, 7)),
-                        np.array([b[7] for b in bm]).reshape(-1, 3, 3), *(stack(bm, k) for k in range(8, 14)))
+                        np.array([b[7] for b in bm]).reshape(-1, 3, 3), *(stack(bm, k) for k in range(8, 14)),
+                        stack(bm, 14, bool))
         rigid = RigidBodySet(np.array([r[0] for r in self.rigid], dtype=np.int64),
                              np.array([r[1] for r in self.rigid]).reshape(-1, 3, 3))
         jt = self.joints
@@ -562,7 +598,7 @@ class ModelBuilder:
         load_times, load_dofs, load_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.loads])
         pres_times, pres_dofs, pres_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.prescribed])
         return FEModel(n, np.array(self.nodes).reshape(-1, 3), dof, mass, free, free_index, band, bars, springs,
-                       contacts, segment_contacts, beams, rigid, joints, struts, tires, torsion, np.asarray(self.gravity, float),
+                       contacts, segment_contacts, beams, rigid, joints, sheave_cables, struts, tires, torsion, np.asarray(self.gravity, float),
                        load_times, load_dofs, load_values,
                        pres_times, pres_dofs, pres_values)
 
@@ -601,6 +637,7 @@ def new_state(model: FEModel) -> FEState:
         bar_force=np.zeros(model.bars.ea.size), spring_force=np.zeros(model.springs.damping.size),
         contact_force=np.zeros((model.contacts.nodes.size, 3)),
         segment_force=np.zeros((model.segment_contacts.radius.size, 3)),
+        sheave_force=np.zeros(model.sheave_cables.ea.size),
         segment_capture_t=-np.ones(model.segment_contacts.group_capture.size),
         strut_out=np.zeros((model.struts.stroke.size, 6)), tire_out=np.zeros((model.tires.radius.size, 5)),
         torsion_out=np.zeros((model.torsion_springs.damping.size, 2)),
@@ -613,7 +650,7 @@ def new_state(model: FEModel) -> FEState:
         pres_row=np.zeros(model.pres_dofs.size), pres_user=np.zeros(model.pres_dofs.size),
         pres_from_user=np.zeros(1, np.int64), scratch=np.zeros(12), blk=np.zeros((3, 3)),
         pair_work=np.zeros(48), beam_work=np.zeros((12, 3, 3)), beam_vec=np.zeros(40),
-        beam_q=np.zeros(12), beam_fa=np.zeros(12), beam_fb=np.zeros(12),
+        beam_q=np.zeros(12), beam_fa=np.zeros(12), beam_fb=np.zeros(12), beam_jac=np.zeros((7, 12)),
         rigid_work=np.zeros((12, 3, 3)), rigid_vec=np.zeros(24), elem_work=np.zeros(64),
         elem_rot=np.zeros((4, 3, 3)),
     )

@@ -9,7 +9,10 @@ deformations are d = (l - L0, log(R_e^T T_i), log(R_e^T T_j)), and the local law
 f_l = K_l d (EA/L0; GJ/L0 in torsion; EI/L0 [4 2; 2 4] in bending about each local axis).
 The global internal force is J^T f_l with J = dd/dq, and the tangent its derivative; both J and the
 tangent are taken by central differences (J to 1e-10, the tangent to ~1e-6 relative), which is
-simpler and far less error-prone than the closed form and converges Newton the same way.
+simpler and far less error-prone than the closed form and converges Newton the same way. A beam
+built with exact_tangent=False takes the cheaper tangent J^T K_l J + (N/l)(I - e e^T) on the end
+translations (the material part and the string's geometric stiffness; 24 times fewer evaluations):
+right for tension-dominated ropes, while the residual stays exact, so only Newton's rate changes.
 Stress at the section's extreme fibre: sigma = |N|/A + |M2| c3/I2 + |M3| c2/I3, tau = |T| max(c2, c3)/J,
 von Mises sqrt(sigma^2 + 3 tau^2), the larger of the two ends.
 """
@@ -74,8 +77,9 @@ def _local_force(bm, k, d, out):
 
 
 @njit(cache=True, inline="always")
-def _global_force(bm, k, q, qn_i, qn_j, w, vec, out):
-    """Global internal force (12) = J^T K_l d at q; returns the strain energy. vec: (40,) scratch."""
+def _global_force(bm, k, q, qn_i, qn_j, w, vec, out, jac):
+    """Global internal force (12) = J^T K_l d at q, J into jac (7, 12); returns the strain energy.
+    vec: (40,) scratch."""
     d, dp, dm, fl = vec[0:7], vec[7:14], vec[14:21], vec[21:28]
     r0, l0 = bm.frame[k], bm.length[k]
     _deformation(q, qn_i, qn_j, r0, l0, w, d)
@@ -92,7 +96,8 @@ def _global_force(bm, k, q, qn_i, qn_j, w, vec, out):
         q[j] = keep
         s = 0.0
         for m in range(7):
-            s += (dp[m] - dm[m]) / (2.0 * H_JAC) * fl[m]
+            jac[m, j] = (dp[m] - dm[m]) / (2.0 * H_JAC)
+            s += jac[m, j] * fl[m]
         out[j] = s
     return energy
 
@@ -106,10 +111,39 @@ def _stress(bm, k, fl):
     return math.sqrt(sig * sig + 3.0 * tau * tau)
 
 
+@njit(cache=True, inline="always")
+def _fast_tangent(model, bm, k, di, dj, qv, jac, vec, matrix, ck):
+    """ck (J^T K_l J + string geometric stiffness) into matrix (see the module docstring)."""
+    band = model.band
+    kj = vec[28:35]
+    e0, e1, e2 = qv[6] - qv[0], qv[7] - qv[1], qv[8] - qv[2]
+    length = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+    e = (e0 / length, e1 / length, e2 / length)
+    n_l = vec[21] / length  # axial force over length (vec[21:28] holds f_l)
+    for col in range(12):
+        pc = model.free_index[di[col] if col < 6 else dj[col - 6]]
+        if pc < 0:
+            continue
+        _local_force(bm, k, jac[:, col], kj)
+        for row in range(12):
+            pr = model.free_index[di[row] if row < 6 else dj[row - 6]]
+            if pr < 0 or abs(pr - pc) > band:
+                continue
+            s = 0.0
+            for m in range(7):
+                s += jac[m, row] * kj[m]
+            if row % 6 < 3 and col % 6 < 3:
+                r, c = row % 6, col % 6
+                g = n_l * ((1.0 if r == c else 0.0) - e[r] * e[c])
+                s += g if (row < 6) == (col < 6) else -g
+            matrix[band + pr - pc, pc] += ck * s
+
+
 @njit(cache=True)
-def beams_assemble(model, u, u_n, qn, f, matrix, ck, force_out, stress_out, w, vec, qv, fa, fb):
+def beams_assemble(model, u, u_n, qn, f, matrix, ck, force_out, stress_out, w, vec, qv, fa, fb, jac):
     """Add the beams' internal forces to f and ck K to matrix. qn: (n_nodes, 3, 3) rotations at the
-    start of the step. w: (N_BEAM_WORK, 3, 3); vec: (40,); qv, fa, fb: (12,). Returns strain energy."""
+    start of the step. w: (N_BEAM_WORK, 3, 3); vec: (40,); qv, fa, fb: (12,); jac: (7, 12). Returns
+    strain energy."""
     bm = model.beams
     energy = 0.0
     band = model.band
@@ -121,7 +155,7 @@ def beams_assemble(model, u, u_n, qn, f, matrix, ck, force_out, stress_out, w, v
             qv[3 + c] = u[di[3 + c]] - u_n[di[3 + c]]
             qv[6 + c] = model.x0[j, c] + u[dj[c]]
             qv[9 + c] = u[dj[3 + c]] - u_n[dj[3 + c]]
-        energy += _global_force(bm, k, qv, qn[i], qn[j], w, vec, fa)
+        energy += _global_force(bm, k, qv, qn[i], qn[j], w, vec, fa, jac)
         fl = vec[21:28]
         for m in range(7):
             force_out[k, m] = fl[m]
@@ -131,6 +165,9 @@ def beams_assemble(model, u, u_n, qn, f, matrix, ck, force_out, stress_out, w, v
             f[dj[c]] += fa[6 + c]
         if ck == 0.0:
             continue
+        if not bm.exact_tangent[k]:
+            _fast_tangent(model, bm, k, di, dj, qv, jac, vec, matrix, ck)
+            continue
         for col in range(12):
             gcol = di[col] if col < 6 else dj[col - 6]
             pc = model.free_index[gcol]
@@ -138,9 +175,9 @@ def beams_assemble(model, u, u_n, qn, f, matrix, ck, force_out, stress_out, w, v
                 continue
             keep = qv[col]
             qv[col] = keep + H_TAN
-            _global_force(bm, k, qv, qn[i], qn[j], w, vec, fb)
+            _global_force(bm, k, qv, qn[i], qn[j], w, vec, fb, jac)
             qv[col] = keep - H_TAN
-            _global_force(bm, k, qv, qn[i], qn[j], w, vec, fa)
+            _global_force(bm, k, qv, qn[i], qn[j], w, vec, fa, jac)
             qv[col] = keep
             for row in range(12):
                 grow = di[row] if row < 6 else dj[row - 6]

@@ -37,8 +37,9 @@ def _oil_coefficient(xs, cs, n, s):
 
 @njit(cache=True, inline="always")
 def _strut_force(model, k, pos, vel, qn, w, q, out, diag):
-    """Force on the axle out[0:3], on the body out[3:6], moment on the body out[6:9] from the
-    stacked positions (body x, body rotation increment, axle x) and rates. Returns (energy, power)."""
+    """Force on the body out[0:3], moment on the body out[3:6], force on the axle out[6:9] (the order
+    of the stacked positions: body x, body rotation increment, axle x) from the positions and rates.
+    Returns (energy, power)."""
     sg = model.struts
     rot_exp(pos[3], pos[4], pos[5], w)
     matmul3(w, qn, q)
@@ -86,11 +87,11 @@ def _strut_force(model, k, pos, vel, qn, w, q, out, diag):
     energy += 0.5 * kl * (g0 * g0 + g1 * g1 + g2 * g2)
     axial = gas + oil + fric + stop
     fw0, fw1, fw2 = axial * e0 - p0, axial * e1 - p1, axial * e2 - p2
-    out[0], out[1], out[2] = fw0, fw1, fw2
-    out[3], out[4], out[5] = -fw0, -fw1, -fw2
-    out[6] = -(r1 * fw2 - r2 * fw1)
-    out[7] = -(r2 * fw0 - r0 * fw2)
-    out[8] = -(r0 * fw1 - r1 * fw0)
+    out[6], out[7], out[8] = fw0, fw1, fw2
+    out[0], out[1], out[2] = -fw0, -fw1, -fw2
+    out[3] = -(r1 * fw2 - r2 * fw1)
+    out[4] = -(r2 * fw0 - r0 * fw2)
+    out[5] = -(r0 * fw1 - r1 * fw0)
     diag[0], diag[1], diag[2], diag[3], diag[4], diag[5] = s, sdot, axial, gas, oil, fric
     power = (oil + fric) * sdot + cl * (gd0 * gd0 + gd1 * gd1 + gd2 * gd2)
     return energy, power

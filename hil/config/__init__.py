@@ -1,7 +1,8 @@
 """Configuration: the shipped TOML files, user overrides, and validation on load.
 
-A configuration is five files -- aircraft, control, carrier, environment, scenario -- plus the
-aerodynamic table file named by the aircraft file. Any command can be pointed at a directory holding
+A configuration is eight files -- aircraft, control, carrier, environment, scenario, and the
+full-order ground components arresting_gear, landing_gear, hook -- plus the aerodynamic table file
+named by the aircraft file. Any command can be pointed at a directory holding
 some or all of them (`--config DIR`) or at single files; what is not given comes from the package.
 """
 
@@ -18,13 +19,16 @@ from . import files
 from .schema import ConfigError, validate
 
 DATA_DIR = Path(__file__).parent / "data"
-SECTIONS = ("aircraft", "control", "carrier", "environment", "scenario")
+SECTIONS = ("aircraft", "control", "carrier", "environment", "scenario", "arresting_gear", "landing_gear", "hook")
 SCHEMAS = {
     "aircraft": files.AIRCRAFT,
     "control": files.CONTROL,
     "carrier": files.CARRIER,
     "environment": files.ENVIRONMENT,
     "scenario": files.SCENARIO,
+    "arresting_gear": files.ARRESTING_GEAR,
+    "landing_gear": files.LANDING_GEAR,
+    "hook": files.HOOK,
 }
 
 __all__ = ["Config", "ConfigError", "load_config", "DATA_DIR", "SECTIONS"]
@@ -39,6 +43,9 @@ class Config:
     carrier: dict
     environment: dict
     scenario: dict
+    arresting_gear: dict
+    landing_gear: dict
+    hook: dict
     aero: dict
     sources: dict  # section name -> Path of the file it came from
 
@@ -144,9 +151,21 @@ def _check_consistency(cfg: dict, sources: dict) -> None:
             f"landing area; expected less than deck.landing_area_length_m"
         )
     sc = cfg["scenario"]
-    for case in ("approach", "trim"):
+    for gear in ("main", "nose"):
+        g = cfg["landing_gear"][gear]
+        for grid, values in (("oil_stroke_m", "oil_coefficient_N_s2_m2"), ("tire_deflection_m", "tire_force_N")):
+            if len(g[values]) != len(g[grid]):
+                raise ConfigError(f"{sources['landing_gear'].name}: key '{gear}.{values}': {len(g[values])} values, "
+                                  f"expected {len(g[grid])} (one per entry of {gear}.{grid})")
+        if g["gas_volume_m3"] <= g["gas_area_m2"] * g["stroke_m"]:
+            raise ConfigError(f"{sources['landing_gear'].name}: key '{gear}.gas_volume_m3': must exceed "
+                              f"gas_area_m2 x stroke_m = {g['gas_area_m2'] * g['stroke_m']:.4g} (the gas would vanish)")
+    if cfg["arresting_gear"]["wires"]["count"] > len(carrier["wires"]["distance_from_ramp_m"]):
+        raise ConfigError(f"{sources['arresting_gear'].name}: key 'wires.count': more wires than "
+                          f"carrier wires.distance_from_ramp_m lists")
+    for case in ("approach", "trim", "arrest"):
         for key in ("log_interval_s", "environment_interval_s"):
-            if sc[case][key] < sc[case]["dt_s"]:
+            if key in sc[case] and sc[case][key] < sc[case]["dt_s"]:
                 raise ConfigError(f"{sources['scenario'].name}: key '{case}.{key}': shorter than {case}.dt_s")
 
 

@@ -169,6 +169,106 @@ SCENARIO = {
     },
 }
 
+SCENARIO["arrest"] = {
+    "dt_s": F("float", 1.0e-6, 1.0e-2),
+    "scheme": F("str", choices=("newmark", "hht", "generalized_alpha")),
+    "hht_alpha": F("float", 0.0, 1.0 / 3.0),
+    "rho_inf": F("float", 0.0, 1.0),
+    "time_limit_s": F("float", 0.01, 600.0),
+    "stop_speed_mps": F("float", 1.0e-4, 10.0),
+    "log_interval_s": F("float", 1.0e-6, 1.0),
+    "engaging_speed_mps": F("float", 1.0, 150.0),
+    "sink_rate_mps": F("float", -10.0, 15.0),
+    "pitch_deg": F("float", -30.0, 30.0),
+    "roll_deg": F("float", -30.0, 30.0),
+    "yaw_deg": F("float", -30.0, 30.0),
+    "lateral_offset_m": F("float", -10.0, 10.0),
+    "hook_height_m": F("float", 0.0, 10.0),
+    "x_from_ramp_m": F("float", 0.0, 200.0),
+    "throttle": F("float", 0.0, 1.2),
+}
+
+
+def _pos(hi: float = BIG, lo: float = 1.0e-12) -> Field:
+    return F("float", lo, hi)
+
+
+def _damper() -> dict:
+    return {"preload_N": _pos(lo=0.0), "stiffness_N_m": _pos(lo=0.0), "stroke_m": _pos(100.0),
+            "damping_N_s2_m2": _pos(lo=0.0), "return_ratio": F("float", 0.0, 1.0)}
+
+
+ARRESTING_GEAR = {
+    "schema": F("str", choices=("tailhook.arresting_gear/1",)),
+    "pendant": {
+        "sheave_span_m": _pos(200.0, 1.0), "terminal_gap_m": _pos(20.0, 0.01), "diameter_m": _pos(0.5),
+        "axial_stiffness_N": _pos(), "bending_stiffness_N_m2": _pos(), "torsion_stiffness_N_m2": _pos(),
+        "linear_density_kg_m": _pos(1000.0), "terminal_mass_kg": _pos(1.0e4, 0.0), "height_m": _pos(1.0),
+        "support_stiffness_N_m": _pos(), "support_friction": _pos(2.0, 0.0), "fine_element_m": _pos(10.0, 0.01),
+        "fine_half_width_m": _pos(50.0, 0.1), "coarse_element_m": _pos(20.0, 0.01), "axial_damping_N_s": _pos(lo=0.0),
+    },
+    "purchase_cable": {
+        "axial_stiffness_N": _pos(), "linear_density_kg_m": _pos(1000.0), "below_deck_length_m": _pos(2000.0, 1.0),
+        "segments": F("int", 1, 500), "axial_damping_N_s": _pos(lo=0.0),
+    },
+    "sheave_damper": _damper(),
+    "anchor_damper": _damper(),
+    "engine": {
+        "reeving_ratio": _pos(100.0, 1.0), "ram_area_m2": _pos(10.0), "effective_mass_kg": _pos(1.0e6),
+        "fluid_density_kg_m3": _pos(1.0e4, 100.0), "discharge_coefficient": _pos(1.0, 0.05),
+        "accumulator_pressure_Pa": _pos(1.0e9, 0.0), "accumulator_gas_volume_m3": _pos(100.0),
+        "accumulator_exponent": F("float", 1.0, 2.0), "design_runout_m": _pos(500.0, 1.0),
+        "design_speed_mps": _pos(150.0, 1.0), "design_thrust_N": _pos(1.0e7, 0.0), "weight_setting_kg": _pos(1.0e6, 100.0),
+        "min_valve_area_m2": _pos(1.0),
+    },
+    "wires": {"count": F("int", 1, 8)},
+}
+
+
+def _gear() -> dict:
+    return {
+        "extended_length_m": _pos(10.0, 0.01), "stroke_m": _pos(5.0, 0.01), "gas_pressure_Pa": _pos(1.0e9),
+        "gas_area_m2": _pos(1.0), "gas_volume_m3": _pos(10.0), "gas_exponent": F("float", 1.0, 1.67),
+        "oil_stroke_m": F("floats", 0.0, 10.0, min_length=2, increasing=True),
+        "oil_coefficient_N_s2_m2": F("floats", 0.0, 1.0e9, min_length=2),
+        "rebound_ratio": _pos(1000.0, 0.0), "seal_friction_N": _pos(lo=0.0), "bearing_friction": _pos(1.0, 0.0),
+        "unsprung_mass_kg": _pos(1.0e4, 0.1), "tire_radius_m": _pos(5.0, 0.01),
+        "tire_deflection_m": F("floats", 0.0, 5.0, min_length=2, increasing=True),
+        "tire_force_N": F("floats", 0.0, 1.0e9, min_length=2), "tire_damping_N_s_m": _pos(lo=0.0),
+        "wheel_inertia_kg_m2": _pos(1.0e4), "friction": _pos(3.0, 0.0), "slip_velocity_mps": _pos(100.0),
+    }
+
+
+LANDING_GEAR = {
+    "schema": F("str", choices=("tailhook.landing_gear/1",)),
+    "main": _gear(),
+    "nose": _gear(),
+    "strut": {"lateral_stiffness_N_m": _pos(), "lateral_damping_N_s_m": _pos(lo=0.0), "stop_stiffness_N_m": _pos()},
+}
+
+HOOK = {
+    "schema": F("str", choices=("tailhook.hook/1",)),
+    "geometry": {
+        "lug_half_width_m": _pos(5.0, 0.01), "y_frame_length_m": _pos(20.0, 0.01),
+        "throat_from_point_m": _pos(2.0, 0.0), "y_frame_elements": F("int", 1, 50), "shank_elements": F("int", 1, 50),
+    },
+    "materials": {f"{part}_{q}": _pos(1.0e5, 0.001) for part in ("hook", "shank", "y_frame")
+                  for q in ("density_kg_m3", "shear_GPa", "bulk_GPa")},
+    "sections": {
+        "y_frame_outer_m": _pos(1.0), "y_frame_wall_m": _pos(0.5), "shank_outer_m": _pos(1.0),
+        "shank_wall_m": _pos(0.5), "hook_outer_m": _pos(1.0), "yoke_mass_kg": _pos(1.0e4),
+    },
+    "hold_down": {"preload_N_m": _pos(lo=0.0), "stiffness_N_m_rad": _pos(lo=0.0), "damping_N_m_s": _pos(lo=0.0),
+                  "stop_stiffness_N_m_rad": _pos()},
+    "centring": {"stiffness_N_m_rad": _pos(lo=0.0), "damping_N_m_s": _pos(lo=0.0), "limit_deg": _pos(90.0),
+                 "stop_stiffness_N_m_rad": _pos()},
+    "contact": {
+        "deck_stiffness_N_m": _pos(), "deck_damping_N_s_m2": _pos(lo=0.0), "deck_friction": _pos(3.0, 0.0),
+        "throat_radius_m": _pos(1.0), "cable_stiffness_N_m": _pos(), "cable_damping_N_s_m2": _pos(lo=0.0),
+        "cable_friction": _pos(3.0, 0.0), "joint_stiffness_N_m": _pos(),
+    },
+}
+
 COEFFICIENTS = ("CD", "CY", "CL", "Cl", "Cm", "Cn")
 CONTROL_AXES = ("elevator", "aileron", "rudder", "flap")
 ANGLE_GRID = F("floats", -180.0, 180.0, min_length=2, increasing=True)

@@ -1,0 +1,387 @@
+"""The arrested landing with the full-order model (paper 2.2-2.3, 3.1): airframe, three landing gears,
+hook and the arresting gear of one wire at a time, in the landing-area frame (x along the landing
+axis from the ramp, y to starboard, z down; it moves with the ship's velocity at the handover and
+the deck plane is z = 0: deck motion is frozen over the few seconds of the trap).
+
+Two forms of the same model:
+- monolithic (the paper's): the airframe is a rigid body inside the Newmark system; aerodynamic and
+  thrust loads come from the caller's `loads(t, body) -> (force, moment)` (model frame), evaluated
+  once per step at its start (the paper's step 4);
+- partitioned: the airframe is integrated by the caller, `airframe(t, dt, wrench) -> BodyState`, with
+  the ground wrench of the last step (the ground-loads seam); the full-order model takes the airframe's
+  motion as prescribed and returns the reaction on it.
+
+Only the wire ahead of the hook is in the model: when the throat passes a wire without catching it,
+the model is rebuilt with the next one (same airframe, gear and hook nodes, whose state carries
+over; the new wire starts at rest), which keeps the banded matrix narrow.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .components.arresting_gear import ArrestingGearParts, add_arresting_gear
+from .components.hook import HookParts, add_hook
+from .components.landing_gear import LandingGearParts, add_landing_gear
+from .elements.rotation import rot_log
+from .integrators.generalized_alpha import generalized_alpha, hht, newmark
+from .model import E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN, FEModel, FEState, ModelBuilder, new_state, transfer_state
+from .solver import Solver
+
+GRAVITY_MPS2 = 9.80665
+PASSED_WIRE_M = 1.0   # the throat this far past a wire without catching it: the wire is missed
+GEAR_NAMES = ("nose", "main_left", "main_right")
+
+CHANNELS = (
+    "t_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "roll_rad", "pitch_rad", "yaw_rad",
+    "p_rps", "q_rps", "r_rps", "hook_load_N", "hook_fx_N", "hook_fy_N", "hook_fz_N", "cable_left_N",
+    "cable_right_N", "purchase_left_N", "purchase_right_N", "payout_m", "hook_stress_Pa",
+    "hook_pitch_rad", "hook_yaw_rad", "throat_x_m", "throat_z_m", "point_height_m",
+    *(f"{g}_{q}" for g in GEAR_NAMES for q in ("tire_N", "tire_long_N", "tire_lat_N", "stroke_m", "strut_N",
+                                                  "gas_N", "oil_N")),
+    "energy_kinetic_J", "energy_stored_J", "energy_dissipated_J", "energy_external_J", "wire", "engaged",
+)
+COL = {c: i for i, c in enumerate(CHANNELS)}
+
+
+@dataclass
+class BodyState:
+    """The airframe's rigid-body state in the model frame: CG position [m], velocity [m/s], attitude
+    (body -> frame), angular velocity [rad/s, frame]."""
+    position: np.ndarray
+    velocity: np.ndarray
+    attitude: np.ndarray
+    angular_velocity: np.ndarray
+
+
+@dataclass(frozen=True)
+class ArrestSetup:
+    """Everything the model is built from: the TOML sections and the run settings."""
+    arresting_gear: dict
+    landing_gear: dict
+    hook: dict
+    aircraft: dict            # aircraft.toml: mass, gear, hook geometry
+    wires_x_m: tuple          # wire positions along the landing axis from the ramp
+    arrest: dict              # scenario.toml [arrest]
+
+
+@dataclass
+class ArrestResult:
+    summary: dict
+    log: np.ndarray           # (rows, len(CHANNELS))
+    setup: ArrestSetup = field(repr=False)
+
+
+def _scheme(arrest: dict):
+    kind = arrest["scheme"]
+    return newmark() if kind == "newmark" else hht(arrest["hht_alpha"]) if kind == "hht" else generalized_alpha(arrest["rho_inf"])
+
+
+def _inertia(aircraft: dict) -> np.ndarray:
+    m = aircraft["mass"]
+    return np.array([[m["ixx_kg_m2"], 0.0, -m["ixz_kg_m2"]], [0.0, m["iyy_kg_m2"], 0.0],
+                     [-m["ixz_kg_m2"], 0.0, m["izz_kg_m2"]]])
+
+
+@dataclass
+class _Built:
+    model: FEModel
+    body: int
+    gears: list               # LandingGearParts, GEAR_NAMES order
+    hook: HookParts
+    wire: ArrestingGearParts | None
+    wire_index: int           # 0-based, -1 none
+    group: int                # the throat's capture group, -1 none
+    n_aircraft_nodes: int
+    hook_beams: np.ndarray
+
+
+def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: float, prescribed_body: bool) -> _Built:
+    """The full-order model at the airframe's pose (all rotations start at the identity, so body-frame
+    data are rotated into the frame here), with wire `wire_index` (-1: none)."""
+    b = ModelBuilder(gravity=(0.0, 0.0, GRAVITY_MPS2))
+    r0, x_cg = pose.attitude, pose.position
+    body = b.add_node(x_cg, 6)
+    ac = setup.aircraft
+    if prescribed_body:  # the caller moves the airframe: a massless body carrying the attachments
+        b.add_rigid_body(body, 0.0, np.eye(3) * 1e-6)
+        for c in range(6):
+            b.prescribe(body, c, [0.0, 1.0], [0.0, 0.0])
+    else:
+        b.add_rigid_body(body, ac["mass"]["mass_kg"], r0 @ _inertia(ac) @ r0.T)
+    lg = setup.landing_gear
+    points = (ac["gear"]["nose_m"], ac["gear"]["main_left_m"], ac["gear"]["main_right_m"])
+    gears = [add_landing_gear(b, body, lg["nose" if k == 0 else "main"], lg["strut"], p, x_cg, r0)
+             for k, p in enumerate(points)]
+    hook = add_hook(b, body, setup.hook, ac["hook"], x_cg, r0)
+    n_aircraft = len(b.nodes)
+    wire, group = None, -1
+    if wire_index >= 0:
+        wire = add_arresting_gear(b, setup.arresting_gear, setup.wires_x_m[wire_index], y_fine_m)
+        con = setup.hook["contact"]
+        radius = con["throat_radius_m"] + 0.5 * setup.arresting_gear["pendant"]["diameter_m"]
+        group = b.add_cable_contact(hook.throat, wire.fine, radius, con["cable_stiffness_N_m"], capture=True,
+                                    damping=con["cable_damping_N_s_m2"], friction=con["cable_friction"],
+                                    slip_velocity=0.05, onset=2e-3)
+    model = b.build()
+    return _Built(model, body, gears, hook, wire, wire_index, group, n_aircraft, np.array(hook.beams))
+
+
+def _rigid_velocity(model: FEModel, st: FEState, pose: BodyState, n_nodes: int, skip: set) -> None:
+    """Velocities of the first n_nodes nodes moving rigidly with the airframe (spin nodes in skip)."""
+    for k in range(n_nodes):
+        if k in skip:
+            continue
+        d = model.dof[k]
+        r = model.x0[k] - pose.position
+        st.v[d[:3]] = pose.velocity + np.cross(pose.angular_velocity, r)
+        if d[3] >= 0:
+            st.v[d[3:]] = pose.angular_velocity
+
+
+def _wire_ahead(setup: ArrestSetup, x_throat: float, start: int = 0) -> int:
+    for k in range(start, setup.arresting_gear["wires"]["count"]):
+        if setup.wires_x_m[k] > x_throat - PASSED_WIRE_M:
+            return k
+    return -1
+
+
+class ArrestRun:
+    """One trap with the full-order model: `run()` steps from the handover pose until the aircraft
+    stops, misses every wire and leaves the landing area, or reaches the time limit."""
+
+    def __init__(self, setup: ArrestSetup, pose: BodyState, loads: Callable | None = None,
+                 airframe: Callable | None = None, progress: Callable | None = None, landing_length_m: float = 220.0):
+        if (loads is None) == (airframe is None):
+            raise ValueError("give loads (monolithic) or airframe (partitioned), not both")
+        self.setup, self.loads, self.airframe, self.progress = setup, loads, airframe, progress
+        self.partitioned = airframe is not None
+        self.landing_length_m = landing_length_m
+        self.dt = setup.arrest["dt_s"]
+        self.pose = pose
+        self.t0 = 0.0
+        throat0 = self._throat_guess(pose)
+        self.built = self._build(_wire_ahead(setup, throat0[0]), pose)
+        self.st = new_state(self.built.model)
+        _rigid_velocity(self.built.model, self.st, pose, self.built.n_aircraft_nodes, self._spin_nodes())
+        self.solver = Solver(self.built.model, self.dt, _scheme(setup.arrest))
+        self.solver.start(self.st)
+
+    def _throat_guess(self, pose: BodyState) -> np.ndarray:
+        h = self.setup.aircraft["hook"]
+        ang = math.radians(h["deployed_angle_deg"])
+        r = np.asarray(h["pivot_m"]) + h["length_m"] * np.array([-math.cos(ang), 0.0, math.sin(ang)])
+        return pose.position + pose.attitude @ r
+
+    def _spin_nodes(self) -> set:
+        return {int(n) for n in self.built.model.tires.nodes[:, 1]}
+
+    def _build(self, wire_index: int, pose: BodyState) -> _Built:
+        y = 0.0
+        if wire_index >= 0:  # fine pendant elements where the throat will cross the wire
+            xt = self._throat_guess(pose)
+            dx = self.setup.wires_x_m[wire_index] - xt[0]
+            y = xt[1] + pose.velocity[1] * dx / max(pose.velocity[0], 1.0)
+        return build_model(self.setup, pose, wire_index, y, self.partitioned)
+
+    def body_state(self) -> BodyState:
+        m, st, b = self.built.model, self.st, self.built.body
+        d = m.dof[b]
+        return BodyState(m.x0[b] + st.u[d[:3]], st.v[d[:3]].copy(), st.rot[b] @ self.pose.attitude, st.v[d[3:]].copy())
+
+    def _switch_wire(self, next_wire: int) -> None:
+        """Rebuild with the next wire (or none); the airframe, gear and hook carry on."""
+        old, st = self.built, self.st
+        pose = self.body_state()
+        # The aircraft's nodes keep their places: build at the original pose, with the new wire.
+        built = build_model(self.setup, self.pose, next_wire, self._fine_y(next_wire, pose), self.partitioned)
+        self.built = built
+        self.st = transfer_state(st, built.model, old.n_aircraft_nodes)
+        self.solver = Solver(built.model, self.dt, _scheme(self.setup.arrest))
+
+    def _fine_y(self, wire_index: int, pose: BodyState) -> float:
+        if wire_index < 0:
+            return 0.0
+        xt = self._node_position(self.built.hook.throat)
+        dx = self.setup.wires_x_m[wire_index] - xt[0]
+        return float(xt[1] + pose.velocity[1] * dx / max(pose.velocity[0], 1.0))
+
+    def _node_position(self, node: int) -> np.ndarray:
+        m = self.built.model
+        return m.x0[node] + self.st.u[m.dof[node, :3]]
+
+    def _ground_wrench(self) -> np.ndarray:
+        """Wrench of the ground components on the airframe (frame; force, moment about the CG)."""
+        m, st = self.built.model, self.st
+        d = m.dof[self.built.body]
+        return st.f_ext[d] - st.f_int[d] - st.inertia[d]
+
+    def _prescribed(self, pose: BodyState) -> np.ndarray:
+        """The body dofs' displacements that put it at pose (rotation as an increment on st.rot)."""
+        m, st = self.built.model, self.st
+        d = m.dof[self.built.body]
+        q_new = pose.attitude @ self.pose.attitude.T
+        dq = q_new @ st.rot[self.built.body].T
+        w = np.zeros(3)
+        rot_log(dq, w)
+        out = np.empty(6)
+        out[:3] = pose.position - m.x0[self.built.body]
+        out[3:] = st.u[d[3:]] + w
+        return out  # the body's six dofs were prescribed in order
+
+    def run(self) -> ArrestResult:
+        a = self.setup.arrest
+        n_max = int(round(a["time_limit_s"] / self.dt))
+        stride = max(1, int(round(a["log_interval_s"] / self.dt)))
+        log = np.zeros((n_max // stride + 2, len(CHANNELS)))
+        rows = 0
+        t_engage, x_engage, v_engage, t_stop, outcome = None, None, None, None, "time limit"
+        wrench = np.zeros(6)
+        user = np.zeros(self.built.model.n_dof)
+        wall0 = time.perf_counter()
+        wall_engaged = None
+        for k in range(n_max):
+            if k % stride == 0:
+                self._log_row(log[rows])
+                rows += 1
+            t = self.st.t[0]
+            if self.partitioned:
+                pose = self.airframe(t, self.dt, wrench)
+                self.solver.step(self.st, None, self._prescribed(pose))
+                wrench = self._ground_wrench()
+            else:
+                force, moment = self.loads(t, self.body_state())
+                if user.size != self.built.model.n_dof:
+                    user = np.zeros(self.built.model.n_dof)
+                d = self.built.model.dof[self.built.body]
+                user[d[:3]], user[d[3:]] = force, moment
+                self.solver.step(self.st, user)
+            body = self.body_state()
+            g = self.built.group
+            if t_engage is None:
+                if g >= 0 and self.st.segment_capture_t[g] >= 0.0:
+                    t_engage, x_engage = float(self.st.segment_capture_t[g]), float(body.position[0])
+                    v_engage = float(np.linalg.norm(body.velocity))
+                    wall_engaged = time.perf_counter()
+                else:
+                    xt = self._node_position(self.built.hook.throat)[0]
+                    if self.built.wire_index >= 0 and xt > self.setup.wires_x_m[self.built.wire_index] + PASSED_WIRE_M:
+                        self._switch_wire(_wire_ahead(self.setup, xt, self.built.wire_index + 1))
+                    if body.position[0] > self.landing_length_m:
+                        outcome = "bolter"
+                        break
+            elif math.hypot(body.velocity[0], body.velocity[1]) < a["stop_speed_mps"]:
+                t_stop, outcome = float(self.st.t[0]), "stopped"
+                break
+            if self.progress is not None and k % 500 == 0:
+                self.progress(self.st.t[0], a["time_limit_s"])
+        self._log_row(log[rows])
+        rows += 1
+        wall = time.perf_counter() - (wall_engaged if wall_engaged is not None else wall0)
+        return ArrestResult(self._summary(log[:rows], t_engage, x_engage, v_engage, t_stop, outcome, wall), log[:rows],
+                            self.setup)
+
+    def _log_row(self, out: np.ndarray) -> None:
+        m, st, bt = self.built.model, self.st, self.built
+        body = self.body_state()
+        out[COL["t_s"]] = st.t[0]
+        out[COL["x_m"]:COL["x_m"] + 3] = body.position
+        out[COL["vx_mps"]:COL["vx_mps"] + 3] = body.velocity
+        r = body.attitude
+        out[COL["roll_rad"]] = math.atan2(r[2, 1], r[2, 2])
+        out[COL["pitch_rad"]] = -math.asin(max(-1.0, min(1.0, r[2, 0])))
+        out[COL["yaw_rad"]] = math.atan2(r[1, 0], r[0, 0])
+        out[COL["p_rps"]:COL["p_rps"] + 3] = r.T @ body.angular_velocity
+        hook_f = np.zeros(3)
+        if bt.group >= 0:
+            sc = m.segment_contacts
+            lo, hi = sc.group_start[bt.group], sc.group_start[bt.group + 1]
+            hook_f = st.segment_force[lo:hi].sum(axis=0)  # the cable's pull on the throat
+        out[COL["hook_load_N"]] = np.linalg.norm(hook_f)
+        out[COL["hook_fx_N"]:COL["hook_fx_N"] + 3] = hook_f
+        if bt.wire is not None:
+            xt = self._node_position(bt.hook.throat)
+            out[COL["cable_left_N"]] = st.beam_force[self._pendant_beam(xt[1] - 3.5), 0]
+            out[COL["cable_right_N"]] = st.beam_force[self._pendant_beam(xt[1] + 3.5), 0]
+            out[COL["purchase_left_N"]], out[COL["purchase_right_N"]] = st.sheave_force[list(bt.wire.sheave_cables)]
+            out[COL["payout_m"]] = -st.u[m.dof[bt.wire.crosshead, 0]]
+        out[COL["hook_stress_Pa"]] = st.beam_stress[bt.hook_beams].max()
+        out[COL["hook_pitch_rad"]] = st.torsion_out[bt.hook.hold_down[0], 0]
+        out[COL["hook_yaw_rad"]] = st.torsion_out[bt.hook.centring, 0]
+        xt = self._node_position(bt.hook.throat)
+        out[COL["throat_x_m"]], out[COL["throat_z_m"]] = xt[0], xt[2]
+        out[COL["point_height_m"]] = -self._node_position(bt.hook.point)[2]
+        for g, gp in zip(GEAR_NAMES, bt.gears):
+            tire, strut = st.tire_out[gp.tire], st.strut_out[gp.strut]
+            out[COL[f"{g}_tire_N"]], out[COL[f"{g}_tire_long_N"]], out[COL[f"{g}_tire_lat_N"]] = tire[0], tire[1], tire[2]
+            out[COL[f"{g}_stroke_m"]], out[COL[f"{g}_strut_N"]] = strut[0], strut[2]
+            out[COL[f"{g}_gas_N"]], out[COL[f"{g}_oil_N"]] = strut[3], strut[4]
+        e = st.energy
+        out[COL["energy_kinetic_J"]], out[COL["energy_stored_J"]] = e[E_KINETIC], e[E_STRAIN]
+        out[COL["energy_dissipated_J"]], out[COL["energy_external_J"]] = e[E_DISSIPATED], e[E_EXTERNAL]
+        out[COL["wire"]] = bt.wire_index + 1
+        out[COL["engaged"]] = float(bt.group >= 0 and st.segment_capture_t[bt.group] >= 0.0)
+
+    def _pendant_beam(self, y: float) -> int:
+        """Index of the pendant beam spanning lateral position y (clamped to the pendant)."""
+        m, w = self.built.model, self.built.wire
+        ys = m.x0[w.pendant, 1]
+        k = int(np.clip(np.searchsorted(ys, y) - 1, 0, len(ys) - 2))
+        first = int(np.flatnonzero((m.beams.nodes[:, 0] == w.pendant[0]))[0])
+        return first + k
+
+    def _summary(self, log, t_engage, x_engage, v_engage, t_stop, outcome, wall) -> dict:
+        return arrest_summary(log, t_engage, x_engage, v_engage, t_stop, outcome, wall, self.built.model.n_dof)
+
+
+def lowpass(x: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
+    """Zero-phase 4th-order Butterworth low-pass (the rigid-body response, as loads reports quote it)."""
+    from scipy.signal import butter, filtfilt
+    if x.size < 16:
+        return x
+    bb, aa = butter(2, cutoff_hz * 2.0 * dt)
+    return filtfilt(bb, aa, x)
+
+
+ACCEL_CUTOFF_HZ = 10.0
+
+
+def arrest_summary(log, t_engage, x_engage, v_engage, t_stop, outcome, wall, dofs) -> dict:
+    t = log[:, COL["t_s"]]
+    dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
+    ax = lowpass(np.gradient(log[:, COL["vx_mps"]], t), dt, ACCEL_CUTOFF_HZ)
+    az = lowpass(np.gradient(log[:, COL["vz_mps"]], t), dt, ACCEL_CUTOFF_HZ)
+    after = t >= (t_engage if t_engage is not None else t[0])
+    engaged = t_engage is not None
+    stop_x = log[-1, COL["x_m"]]
+    e0 = log[np.argmax(after)] if engaged else log[0]
+    e1 = log[-1]
+    work_in = (e0[COL["energy_kinetic_J"]] + e1[COL["energy_external_J"]] - e0[COL["energy_external_J"]]
+               + e0[COL["energy_stored_J"]])
+    accounted = e1[COL["energy_kinetic_J"]] + e1[COL["energy_stored_J"]] + (
+        e1[COL["energy_dissipated_J"]] - e0[COL["energy_dissipated_J"]])
+    return {
+        "outcome": outcome,
+        "engaged": engaged,
+        "wire": int(log[-1, COL["wire"]]) if engaged else None,
+        "t_engage_s": t_engage,
+        "t_stop_s": t_stop,
+        "engage_to_stop_s": (t_stop - t_engage) if (engaged and t_stop is not None) else None,
+        "engaging_speed_mps": v_engage,
+        "peak_hook_load_kN": float(log[after, COL["hook_load_N"]].max() / 1e3) if engaged else 0.0,
+        "stopping_distance_m": float(stop_x - x_engage) if engaged else None,
+        "peak_decel_mps2": float(-ax[after].min()) if engaged else None,
+        "peak_mlg_left_kN": float(log[:, COL["main_left_tire_N"]].max() / 1e3),
+        "peak_mlg_right_kN": float(log[:, COL["main_right_tire_N"]].max() / 1e3),
+        "peak_nlg_kN": float(log[:, COL["nose_tire_N"]].max() / 1e3),
+        "max_hook_stress_MPa": float(log[:, COL["hook_stress_Pa"]].max() / 1e6),
+        "vertical_accel_range_mps2": [float(az.min()), float(az.max())],
+        "energy_balance_error": float((work_in - accounted) / max(abs(e0[COL["energy_kinetic_J"]]), 1.0)),
+        "wall_s": wall,
+        "dofs": int(dofs),
+    }

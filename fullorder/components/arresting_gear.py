@@ -1,0 +1,179 @@
+"""MK7-like arresting gear for one wire, in the landing-area frame (x along the landing axis, y to
+starboard, z down, origin on the deck at the ramp).
+
+- Deck pendant: 6-dof beams between the two terminals, fine elements around the expected
+  engagement point, resting on its wire supports (stand-off contact with the deck).
+- Purchase cables: from each terminal over its deck sheave (sheave_cable element) onto an unfolded
+  below-deck line of tension-only bars; in series a deck-sheave damper, then, at the dead end, an
+  anchor damper into the engine's crosshead. Both cables pull the one crosshead node, whose
+  coordinate is the payout p per cable (the reeving ratio n turns it into ram travel x_r = p / n).
+- Engine: force on the crosshead F = F_acc(p) + c(p) (dp/dt)^2 with the accumulator
+  F_acc = A_r p_0 (V_0 / (V_0 - A_r p / n))^k / n and the constant-runout valve
+  c(p) = rho A_r^3 / (2 C_d^2 n^3 A_v(p)^2). The valve area A_v(p; W) is cut so that an aircraft of
+  the set weight W engaging centred at the design speed V_d with the design thrust T_d, on a rigid
+  pendant, sees a constant crosshead force F* = (W V_d^2 / 2 + T_d S) / p_d and stops at the design
+  runout S (physics.md 1.2 [D]). With p = sqrt(D^2 + l0^2) - l0 the payout at travel D, p_d = p(S),
+  sin(theta) = D / sqrt(D^2 + l0^2) and the speed V^2 = V_d^2 + 2 (T_d D - F* p) / W on the way,
+  c(p) = (F* - F_acc(p)) / (sin^2(theta) V^2). The speed left in it (through the accumulator's and
+  the thrust's shares) is why the runout drifts a little with the engaging speed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..model import ModelBuilder
+
+GRAVITY_MPS2 = 9.80665
+BELOW_DECK_M = 5.0  # depth of the unfolded below-deck line (bookkeeping only)
+BREAKAWAY_M = 0.005  # payout over which the crosshead leaves its battery stop
+
+
+@dataclass(frozen=True)
+class ArrestingGearParts:
+    """Node and element indices of one wire's gear in the builder."""
+    pendant: list           # pendant node indices, port to starboard
+    fine: list              # the pendant nodes of the fine zone (hook contact candidates)
+    crosshead: int          # payout node
+    sheave_cables: tuple    # (port, starboard) sheave-cable element indices
+    engine_spring: int
+    x_wire_m: float
+
+
+def valve_area(gear: dict, payout_m: np.ndarray) -> np.ndarray:
+    """CRO valve opening A_v [m^2] over payout per cable [m] for the weight setting (module docstring)."""
+    e, pend = gear["engine"], gear["pendant"]
+    l0 = 0.5 * pend["sheave_span_m"]
+    n, ar = e["reeving_ratio"], e["ram_area_m2"]
+    w, v_d, t_d, s_d = e["weight_setting_kg"], e["design_speed_mps"], e["design_thrust_N"], e["design_runout_m"]
+    p_d = math.hypot(s_d, l0) - l0
+    f_star = (0.5 * w * v_d ** 2 + t_d * s_d) / p_d
+    p = np.clip(payout_m, 1e-6, None)
+    d = np.sqrt((p + l0) ** 2 - l0 ** 2)
+    sin2 = (d / (p + l0)) ** 2
+    v2 = np.clip(v_d ** 2 + 2.0 * (t_d * d - f_star * p) / w, 1e-9, None)
+    c = np.maximum(f_star - accumulator_force(gear, p), 1.0) / (sin2 * v2)
+    area = np.sqrt(e["fluid_density_kg_m3"] * ar ** 3 / (2.0 * e["discharge_coefficient"] ** 2 * n ** 3 * c))
+    return np.maximum(area, e["min_valve_area_m2"])
+
+
+def accumulator_force(gear: dict, payout_m) -> np.ndarray:
+    """Accumulator share of the crosshead force [N] over payout per cable [m]."""
+    e = gear["engine"]
+    n, ar, v0 = e["reeving_ratio"], e["ram_area_m2"], e["accumulator_gas_volume_m3"]
+    ratio = v0 / (v0 - ar * np.minimum(np.asarray(payout_m, float) / n, 0.95 * v0 / ar))
+    return ar * e["accumulator_pressure_Pa"] * ratio ** e["accumulator_exponent"] / n
+
+
+def _pendant_stations(gear: dict, y_fine: float) -> np.ndarray:
+    """Pendant node y positions [m]: fine elements within fine_half_width_m of y_fine."""
+    p = gear["pendant"]
+    half = 0.5 * p["sheave_span_m"] - p["terminal_gap_m"]
+    lo, hi = max(-half, y_fine - p["fine_half_width_m"]), min(half, y_fine + p["fine_half_width_m"])
+    if hi - lo < 2.0 * p["fine_element_m"]:
+        raise ValueError(f"engagement point y = {y_fine:.2f} m is outside the pendant (half span {half:.2f} m)")
+
+    def part(a, b, h):
+        return np.linspace(a, b, max(1, int(math.ceil((b - a) / h))) + 1)
+
+    ys = np.concatenate([part(-half, lo, p["coarse_element_m"])[:-1] if lo > -half else [],
+                         part(lo, hi, p["fine_element_m"]),
+                         part(hi, half, p["coarse_element_m"])[1:] if hi < half else []])
+    return ys
+
+
+def _damper_table(d: dict, ea_over_l: float):
+    """Elongation -> force of a preloaded yielding damper in a cable: stiff to the preload, then its
+    soft stiffness over the stroke, then stiff again at the stop; slack below zero."""
+    x_pre = d["preload_N"] / ea_over_l
+    x_end = x_pre + d["stroke_m"]
+    f_end = d["preload_N"] + d["stiffness_N_m"] * d["stroke_m"]
+    x = [-1.0, 0.0, x_pre, x_end, x_end + 1.0]
+    f = [-1.0e3, 0.0, d["preload_N"], f_end, f_end + ea_over_l]
+    return x, f
+
+
+def add_arresting_gear(b: ModelBuilder, gear: dict, x_wire_m: float, y_fine_m: float) -> ArrestingGearParts:
+    """Add one wire's arresting gear at x_wire_m from the ramp; fine pendant elements around y_fine_m."""
+    p, pc, e = gear["pendant"], gear["purchase_cable"], gear["engine"]
+    l0 = 0.5 * p["sheave_span_m"]
+    z = -p["height_m"]
+    # Pendant: a rope as a beam with the rope's axial, bending and torsion stiffness on a nominal section.
+    r = 0.5 * p["diameter_m"]
+    area = math.pi * r * r
+    youngs = p["axial_stiffness_N"] / area
+    i2 = p["bending_stiffness_N_m2"] / youngs
+    torsion = 2.0 * i2
+    shear = p["torsion_stiffness_N_m2"] / torsion
+    ys = _pendant_stations(gear, y_fine_m)
+    nodes = [b.add_node((x_wire_m, y, z), 6) for y in ys]
+    for k in (0, len(nodes) - 1):
+        b.add_mass(nodes[k], p["terminal_mass_kg"])
+    for i, j in zip(nodes[:-1], nodes[1:]):
+        b.add_beam(i, j, youngs, shear, area, i2, i2, torsion, r, r, axis2=(1.0, 0.0, 0.0),
+                   mass_per_length=p["linear_density_kg_m"], rotary_per_length=p["linear_density_kg_m"] * r * r / 2,
+                   exact_tangent=False)
+    weight = p["linear_density_kg_m"] * GRAVITY_MPS2
+    for k, n in enumerate(nodes):
+        b.add_plane_contact(n, p["support_stiffness_N_m"], damping=0.0, friction=p["support_friction"],
+                            slip_velocity=0.05, onset=weight * 2.0 / p["support_stiffness_N_m"], offset=p["height_m"])
+    fine = [n for n, y in zip(nodes, ys) if abs(y - y_fine_m) <= p["fine_half_width_m"] + 1e-9]
+    # Below deck: one unfolded line along +x at depth, both cables on it (their nodes overlap, and
+    # touch nothing).
+    seg = pc["below_deck_length_m"] / pc["segments"]
+    origin = np.array([x_wire_m, 0.0, BELOW_DECK_M])
+    axis = np.array([1.0, 0.0, 0.0])
+    ea_l = pc["axial_stiffness_N"] / seg
+    cables = []
+    crosshead_x = origin[0] + pc["below_deck_length_m"] + 2.0
+    crosshead = b.add_node((crosshead_x, 0.0, BELOW_DECK_M), 3, e["effective_mass_kg"])
+    b.fix(crosshead, (1, 2))
+    for side, terminal in ((-1.0, nodes[0]), (1.0, nodes[-1])):
+        sheave = np.array([x_wire_m, side * l0, z])
+        line = []
+        for k in range(pc["segments"] + 2):  # +1 node for the sheave damper's far end, +1 for the anchor damper's
+            x = origin[0] + min(k, pc["segments"]) * seg + (0.5 if k == pc["segments"] + 1 else 0.0)
+            nd = b.add_node((x, 0.0, BELOW_DECK_M), 3)
+            b.fix(nd, (1, 2))
+            line.append(nd)
+        b.add_mass(line[0], 0.25 * seg * pc["linear_density_kg_m"])
+        cables.append(b.add_sheave_cable(terminal, line[0], sheave, origin, axis, pc["axial_stiffness_N"],
+                                         damping=pc["axial_damping_N_s"]))
+        # Deck-sheave damper right below the sheave, in place of the first bar's first half metre.
+        b.nodes[line[1]] = b.nodes[line[0]] + np.array([0.5, 0.0, 0.0])
+        sd = gear["sheave_damper"]
+        x_t, f_t = _damper_table(sd, ea_l)
+        b.add_spring(line[0], line[1], x_t, f_t, damping=sd["damping_N_s2_m2"], exponent=2.0,
+                     shortening_ratio=sd["return_ratio"])
+        for k in range(1, pc["segments"]):
+            b.add_bar(line[k], line[k + 1], pc["axial_stiffness_N"], pc["linear_density_kg_m"],
+                      damping=pc["axial_damping_N_s"], tension_only=True)
+        ad = gear["anchor_damper"]
+        x_t, f_t = _damper_table(ad, ea_l)
+        b.nodes[line[-1]] = b.nodes[line[-2]] + np.array([0.5, 0.0, 0.0])
+        b.add_spring(line[-2], line[-1], x_t, f_t, damping=ad["damping_N_s2_m2"], exponent=2.0,
+                     shortening_ratio=ad["return_ratio"])
+        # Dead end into the crosshead: taut rope, 1.5 m.
+        b.add_bar(line[-1], crosshead, pc["axial_stiffness_N"], 1.5 * pc["linear_density_kg_m"],
+                  damping=pc["axial_damping_N_s"], tension_only=True)
+    # Engine: crosshead against its anchor ahead on the line; elongation = payout. At battery (zero
+    # payout) the crosshead rests on its stop, so the accumulator's force builds over BREAKAWAY_M.
+    grid = np.concatenate([[-1.0, 0.0], BREAKAWAY_M + np.linspace(0.0, 1.0, 80) ** 2 * _design_payout(gear) * 1.2])
+    force = accumulator_force(gear, np.maximum(grid, 0.0))
+    force[:2] = (-1.0e7, 0.0)
+    area_v = valve_area(gear, np.maximum(grid, BREAKAWAY_M))
+    c = e["fluid_density_kg_m3"] * e["ram_area_m2"] ** 3 / (2.0 * e["discharge_coefficient"] ** 2
+                                                           * e["reeving_ratio"] ** 3 * area_v ** 2)
+    c0 = float(c.max())
+    anchor = np.array([crosshead_x + 10.0, 0.0, BELOW_DECK_M])
+    engine = b.add_spring(crosshead, None, grid, force, damping=c0, exponent=2.0, anchor=anchor,
+                          damping_shape=c / c0)
+    return ArrestingGearParts(nodes, fine, crosshead, tuple(cables), engine, x_wire_m)
+
+
+def _design_payout(gear: dict) -> float:
+    l0 = 0.5 * gear["pendant"]["sheave_span_m"]
+    return math.hypot(gear["engine"]["design_runout_m"], l0) - l0
