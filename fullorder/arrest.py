@@ -336,7 +336,9 @@ class ArrestRun:
         return first + k
 
     def _summary(self, log, t_engage, x_engage, v_engage, t_stop, outcome, wall) -> dict:
-        return arrest_summary(log, t_engage, x_engage, v_engage, t_stop, outcome, wall, self.built.model.n_dof)
+        out = arrest_summary(log, t_engage, x_engage, v_engage, t_stop, outcome, wall, self.built.model.n_dof)
+        out["mass_kg"] = self.setup.aircraft["mass"]["mass_kg"]
+        return out
 
 
 def lowpass(x: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
@@ -374,6 +376,8 @@ def arrest_summary(log, t_engage, x_engage, v_engage, t_stop, outcome, wall, dof
         "engage_to_stop_s": (t_stop - t_engage) if (engaged and t_stop is not None) else None,
         "engaging_speed_mps": v_engage,
         "peak_hook_load_kN": float(log[after, COL["hook_load_N"]].max() / 1e3) if engaged else 0.0,
+        "peak_hook_load_10hz_kN": float(lowpass(log[:, COL["hook_load_N"]], dt, ACCEL_CUTOFF_HZ)[after].max() / 1e3)
+        if engaged else 0.0,
         "stopping_distance_m": float(stop_x - x_engage) if engaged else None,
         "peak_decel_mps2": float(-ax[after].min()) if engaged else None,
         "peak_mlg_left_kN": float(log[:, COL["main_left_tire_N"]].max() / 1e3),

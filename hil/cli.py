@@ -82,15 +82,43 @@ def _approach_text(s: dict) -> str:
         f"engagement threshold at t = {s['t_threshold_s']:.2f} s: hook {s['hook_to_ramp_m']:.3f} m above the deck, "
         f"{s['threshold_x_from_ramp_m']:.1f} m past the ramp, {s['threshold_lateral_m']:+.2f} m off the centreline;\n"
         f"  hook cleared the ramp by {s['ramp_clearance_m']:.2f} m\n"
-        f"  {s['sim_s']:.2f} s simulated in {s['wall_s']:.2f} s (the ground models are not built yet: the run ends here)")
+        f"  {s['sim_s']:.2f} s simulated in {s['wall_s']:.2f} s")
+
+
+def _trap_text(s: dict) -> str:
+    if not s["engaged"]:
+        return f"trap: NO engagement ({s.get('outcome')})"
+    stop = (f"stopped at t = {s['t_stop_s']:.2f} s, {s['engage_to_stop_s']:.2f} s after engagement, "
+            f"{s['stopping_distance_m']:.1f} m" if s["t_stop_s"] is not None else
+            f"NOT stopped within the time limit ({s['stopping_distance_m']:.1f} m travelled)")
+    lo, hi = s["vertical_accel_range_mps2"]
+    return (
+        f"trap ({s['coupling']} full-order model, {s['dofs']} dofs): wire {s['wire']} engaged at t = "
+        f"{s['t_engage_s']:.3f} s at {s['engaging_speed_mps']:.1f} m/s; {stop}
+"
+        f"  peak hook load {s['peak_hook_load_kN']:.0f} kN, peak deceleration {s['peak_decel_mps2']:.1f} m/s^2 "
+        f"(vertical {lo:+.1f}..{hi:+.1f} m/s^2), max hook stress {s['max_hook_stress_MPa']:.0f} MPa
+"
+        f"  tire peaks: main left {s['peak_mlg_left_kN']:.0f} kN, main right {s['peak_mlg_right_kN']:.0f} kN, "
+        f"nose {s['peak_nlg_kN']:.0f} kN; energy balance error {100 * s['energy_balance_error']:.3f} %
+"
+        f"  trap: {s['trap_wall_s'] if 'trap_wall_s' in s else s['wall_s']:.1f} s wall time")
+
+
+def _trap_progress(t: float, limit: float) -> None:
+    print(f"full-order trap: t = {t:.2f} s (limit {limit:.1f} s)", end="", file=sys.stderr, flush=True)
 
 
 def cmd_fly(args) -> int:
     from .scenario.runs import run_approach
 
     cfg = _load(args)
+    if args.scenario == "arrest" and args.backend != "fullorder":
+        raise ConfigError("--scenario arrest needs --backend fullorder (the airborne phases end at the threshold)")
     if args.seeds:
         return _fly_seeds(args, cfg)
+    if args.backend == "fullorder":
+        return _fly_fullorder(args, cfg)
     res = run_approach(cfg)
     s = res.summary
     plots = _plots_dir(args.plots)
@@ -100,6 +128,25 @@ def cmd_fly(args) -> int:
         s["plots"] = [str(p) for p in approach_figures(res.log, res.beam_tan, plots)]
     _emit(args, s, _approach_text(s))
     return 0 if s["outcome"] in ("threshold", "bolter") else 1
+
+
+def _fly_fullorder(args, cfg: Config) -> int:
+    from .scenario.runs import run_arrest
+
+    s, approach, trap, handover = run_arrest(cfg, args.scenario, args.coupling == "partitioned",
+                                             progress=None if args.json else _trap_progress)
+    if not args.json:
+        print(file=sys.stderr)
+    plots = _plots_dir(args.plots)
+    if plots and trap is not None:
+        from .plots import approach_figures, trap_figures
+
+        files = approach_figures(approach.log, approach.beam_tan, plots) if approach is not None else []
+        s["plots"] = [str(p) for p in files + trap_figures(trap.log, handover.t_s, s, approach.log if approach else None,
+                                                           plots)]
+    text = (_approach_text(s) + "\n" if approach is not None else "") + (_trap_text(s) if trap is not None else "")
+    _emit(args, s, text)
+    return 0 if s["engaged"] else 1
 
 
 def _spread(values: list[float]) -> dict:
@@ -181,9 +228,18 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="tailhook", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     t = sub.add_parser("trim", help="the paper's trim case: from 67 m/s, pitch 5.5 deg, roll 7 deg to level flight")
-    f = sub.add_parser("fly", help="the default scenario: level flight, glide path, engagement threshold")
-    f.add_argument("--seeds", type=int, metavar="N", help="fly N seeds (from the configured one) and report "
-                   "the dispersion at the threshold")
+    f = sub.add_parser("fly", help="the default scenario: level flight, glide path, trap on the wire")
+    f.add_argument("--seeds", type=int, metavar="N", help="fly N approaches (seeds from the configured one) and "
+                   "report the dispersion at the threshold (airborne phases only)")
+    f.add_argument("--backend", choices=("fullorder", "none"), default="fullorder",
+                   help="ground model after the threshold: fullorder (Newmark FEM of gear, hook and arresting "
+                   "gear; default) or none (the run ends at the engagement threshold)")
+    f.add_argument("--scenario", choices=("default", "arrest"), default="default",
+                   help="default: the whole approach and trap; arrest: start at the threshold with scenario "
+                   "[arrest]'s engaging conditions (paper Table 5 case) for quick loads runs")
+    f.add_argument("--coupling", choices=("monolithic", "partitioned"), default="monolithic",
+                   help="full-order coupling: the airframe inside the Newmark system (paper) or integrated by "
+                   "the flight model with the ground loads through the seam")
     b = sub.add_parser("bench", help="benchmarks: approach (real-time factor of the batch approach), "
                        "fullorder (FEM step time against OpenSeesPy)")
     b.add_argument("name", metavar="NAME", choices=("approach", "fullorder"), help="approach or fullorder")

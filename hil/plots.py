@@ -81,3 +81,83 @@ def approach_figures(log: np.ndarray, beam_tan: float, out_dir: Path) -> list[Pa
     fig.suptitle("Approach: attitude and controls (paper Fig. 13)")
     paths.append(_save(fig, out_dir / "approach_fig13.png"))
     return paths
+
+
+def mil_std_2066_trend() -> tuple[np.ndarray, np.ndarray, str]:
+    """(D_N, L_N, source) of the MIL-STD-2066 trend curve shipped as data (an assumed shape, see the file)."""
+    import tomllib
+
+    from .config import DATA_DIR
+
+    with open(DATA_DIR / "mil_std_2066_trend.toml", "rb") as fh:
+        d = tomllib.load(fh)
+    return np.array(d["d_n"]), np.array(d["l_n"]), d["source"]
+
+
+def nondimensional_load(trap_log: np.ndarray, t0: float, summary: dict) -> tuple[np.ndarray, np.ndarray]:
+    """(D_N, L_N) of the trap from engagement: D_N = x / R, L_N = F R / (M v^2) (paper Eqs. 7-8 with
+    c = 1); t0: scenario time of the trap log's zero."""
+    from fullorder.arrest import COL
+
+    after = trap_log[:, COL["t_s"]] + t0 >= summary["t_engage_s"]
+    x = trap_log[after, COL["x_m"]] - trap_log[after, COL["x_m"]][0]
+    r = summary["stopping_distance_m"]
+    m = summary["mass_kg"]
+    v = summary["engaging_speed_mps"]
+    return x / r, trap_log[after, COL["hook_load_N"]] * r / (m * v * v)
+
+
+def trap_figures(trap_log: np.ndarray, t0: float, summary: dict, approach_log: np.ndarray | None,
+                 out_dir: Path) -> list[Path]:
+    """Figs. 12 (velocity and acceleration), 15 (tire, hook, buffer and cable loads) and 10 (arresting
+    load against MIL-STD-2066) equivalents of the full-order trap (t0: scenario time of the handover)."""
+    from fullorder.arrest import ACCEL_CUTOFF_HZ, COL, lowpass
+
+    c = lambda k: trap_log[:, COL[k]]  # noqa: E731
+    t = c("t_s") + t0
+    dt = float(np.median(np.diff(t)))
+    ax_f = lowpass(np.gradient(c("vx_mps"), t), dt, ACCEL_CUTOFF_HZ)
+    az_f = lowpass(np.gradient(c("vz_mps"), t), dt, ACCEL_CUTOFF_HZ)
+    fig, axs = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    if approach_log is not None:
+        ta = approach_log[:, LOG["t_s"]]
+        axs[0, 0].plot(ta, -approach_log[:, LOG["climb_rate_mps"]], lw=1.0, color="0.5", label="approach (RK4)")
+        axs[0, 1].plot(ta, approach_log[:, LOG["range_rate_mps"]], lw=1.0, color="0.5", label="approach (RK4)")
+    _panel(axs[0, 0], t, [(c("vz_mps"), "trap (Newmark)")], "vertical velocity, down [m/s]")
+    _panel(axs[0, 1], t, [(c("vx_mps"), "trap (Newmark)")], "longitudinal velocity over the deck [m/s]")
+    _panel(axs[1, 0], t, [(az_f, f"vertical, {ACCEL_CUTOFF_HZ:g} Hz low-pass")], "acceleration, down [m/s^2]")
+    _panel(axs[1, 1], t, [(ax_f, f"longitudinal, {ACCEL_CUTOFF_HZ:g} Hz low-pass")], "acceleration [m/s^2]")
+    for ax in axs.flat:
+        ax.legend(fontsize=8)
+    for ax in axs[1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle("Velocity and acceleration (paper Fig. 12)")
+    paths = [_save(fig, out_dir / "trap_fig12.png")]
+    fig, axs = plt.subplots(3, 2, figsize=(11, 10), sharex=True)
+    gears = (("main_left", "MLG left"), ("main_right", "MLG right"), ("nose", "NLG"))
+    _panel(axs[0, 0], t, [(c(f"{g}_tire_lat_N") / 1e3, n) for g, n in gears], "lateral tire force [kN]")
+    _panel(axs[0, 1], t, [(c(f"{g}_tire_N") / 1e3, n) for g, n in gears], "vertical tire force [kN]")
+    _panel(axs[1, 0], t, [(c("hook_load_N") / 1e3, "hook load")], "arresting load [kN]")
+    _panel(axs[1, 1], t, [(c("hook_fy_N") / 1e3, "lateral")], "hook lateral force [kN]")
+    _panel(axs[2, 0], t, [(c(f"{g}_oil_N") / 1e3, n) for g, n in gears], "buffer hydraulic (oil) force [kN]")
+    _panel(axs[2, 1], t, [(c("cable_left_N") / 1e3, "3.5 m left of the hook"), (c("cable_right_N") / 1e3, "3.5 m right")],
+           "pendant axial force [kN]")
+    for ax in axs[2]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle("Loads of the landing gear, hook and cable (paper Fig. 15)")
+    paths.append(_save(fig, out_dir / "trap_fig15.png"))
+    if summary.get("engaged") and summary.get("stopping_distance_m"):
+        d_n, l_n = nondimensional_load(trap_log, t0, summary)
+        ref_d, ref_l, source = mil_std_2066_trend()
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+        ax.plot(d_n, l_n, lw=1.0, label="full-order model")
+        ax.plot(ref_d, ref_l, "k--", lw=1.5, label="MIL-STD-2066 trend (assumed shape, see data file)")
+        ax.set_xlabel("non-dimensional stopping distance D_N = x / R")
+        ax.set_ylabel("non-dimensional load L_N = F R / (M v^2)")
+        ax.set_xlim(0.0, 1.1)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        ax.set_title("Arresting load against MIL-STD-2066 (paper Fig. 10)", fontsize=10)
+        ax.text(0.01, 0.01, source, transform=ax.transAxes, fontsize=6, va="bottom")
+        paths.append(_save(fig, out_dir / "trap_fig10.png"))
+    return paths

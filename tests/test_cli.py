@@ -14,7 +14,7 @@ def test_trim_json_and_plots(tmp_path, capsys):
 
 
 def test_fly_json_and_plots(tmp_path, capsys):
-    assert main(["fly", "--json", "--no-wake", "--no-deck-motion", "--plots", str(tmp_path)]) == 0
+    assert main(["fly", "--backend", "none", "--json", "--no-wake", "--no-deck-motion", "--plots", str(tmp_path)]) == 0
     s = json.loads(capsys.readouterr().out)
     assert set(s["approach"]) == {"airspeed_mps", "sink_rate_mps", "glide_deg", "aoa_deg", "pitch_deg"}
     for key in ("t_threshold_s", "hook_to_ramp_m", "wall_s", "sim_s"):

@@ -11,11 +11,20 @@ starboard, z down, origin on the deck at the ramp).
   F_acc = A_r p_0 (V_0 / (V_0 - A_r p / n))^k / n and the constant-runout valve
   c(p) = rho A_r^3 / (2 C_d^2 n^3 A_v(p)^2). The valve area A_v(p; W) is cut so that an aircraft of
   the set weight W engaging centred at the design speed V_d with the design thrust T_d, on a rigid
-  pendant, sees a constant crosshead force F* = (W V_d^2 / 2 + T_d S) / p_d and stops at the design
-  runout S (physics.md 1.2 [D]). With p = sqrt(D^2 + l0^2) - l0 the payout at travel D, p_d = p(S),
+  pendant, sees a constant crosshead force F* = (W_c V_d^2 / 2 + T_d S) / p_d and stops at the design
+  runout S (physics.md 1.2 [D]), with W_c = m_E W: the cam is cut for an aircraft m_E >= 1 times
+  heavier than the setting. The margin covers what the rigid-pendant picture misses (the dampers'
+  yielding and the pendant's inertia delay the load early in the run): the aircraft then runs slower
+  than the cam expects and the load falls off toward the end, so it stops before the valve closes
+  instead of against it (which would spike the load). Toward the end the cam's opening stops
+  shrinking where V falls below r_t V_d (the terminal speed ratio): an aircraft arriving there faster
+  than the cam expects finishes its run at about F* instead of against a closed valve; past the design
+  runout the valve closes, its area falling linearly to the leakage area over valve_closing_m of payout. With p = sqrt(D^2 + l0^2) - l0 the payout at travel D, p_d = p(S),
   sin(theta) = D / sqrt(D^2 + l0^2) and the speed V^2 = V_d^2 + 2 (T_d D - F* p) / W on the way,
-  c(p) = (F* - F_acc(p)) / (sin^2(theta) V^2). The speed left in it (through the accumulator's and
-  the thrust's shares) is why the runout drifts a little with the engaging speed.
+  c(p) = (F* - F_acc(p)) / (sin^2(theta) V^2). The crosshead lags the geometric payout by what the
+  dampers' strokes and the purchase cable's stretch at F*/2 take up: the cam is cut on the crosshead
+  travel with that lag added. The speed left in c (through the accumulator's and the thrust's
+  shares) is why the runout drifts a little with the engaging speed.
 """
 
 from __future__ import annotations
@@ -43,19 +52,35 @@ class ArrestingGearParts:
     x_wire_m: float
 
 
+def payout_lag(gear: dict) -> float:
+    """Geometric payout [m] the crosshead lags by at the design force: damper strokes and cable stretch."""
+    e, pc = gear["engine"], gear["purchase_cable"]
+    l0 = 0.5 * gear["pendant"]["sheave_span_m"]
+    p_d = math.hypot(e["design_runout_m"], l0) - l0
+    f_star = (0.5 * e["energy_margin"] * e["weight_setting_kg"] * e["design_speed_mps"] ** 2
+              + e["design_thrust_N"] * e["design_runout_m"]) / p_d
+    stretch = 0.5 * f_star * (pc["below_deck_length_m"] + l0) / pc["axial_stiffness_N"]
+    return gear["sheave_damper"]["stroke_m"] + gear["anchor_damper"]["stroke_m"] + stretch
+
+
 def valve_area(gear: dict, payout_m: np.ndarray) -> np.ndarray:
-    """CRO valve opening A_v [m^2] over payout per cable [m] for the weight setting (module docstring)."""
+    """CRO valve opening A_v [m^2] over crosshead payout per cable [m] for the weight setting (module
+    docstring)."""
     e, pend = gear["engine"], gear["pendant"]
     l0 = 0.5 * pend["sheave_span_m"]
     n, ar = e["reeving_ratio"], e["ram_area_m2"]
-    w, v_d, t_d, s_d = e["weight_setting_kg"], e["design_speed_mps"], e["design_thrust_N"], e["design_runout_m"]
+    w = e["energy_margin"] * e["weight_setting_kg"]
+    v_d, t_d, s_d = e["design_speed_mps"], e["design_thrust_N"], e["design_runout_m"]
     p_d = math.hypot(s_d, l0) - l0
     f_star = (0.5 * w * v_d ** 2 + t_d * s_d) / p_d
-    p = np.clip(payout_m, 1e-6, None)
+    p = np.clip(np.asarray(payout_m, float) + payout_lag(gear), 1e-6, None)
     d = np.sqrt((p + l0) ** 2 - l0 ** 2)
     sin2 = (d / (p + l0)) ** 2
-    v2 = np.clip(v_d ** 2 + 2.0 * (t_d * d - f_star * p) / w, 1e-9, None)
-    c = np.maximum(f_star - accumulator_force(gear, p), 1.0) / (sin2 * v2)
+    v2 = np.maximum(v_d ** 2 + 2.0 * (t_d * d - f_star * p) / w, (e["terminal_speed_ratio"] * v_d) ** 2)
+    c = np.maximum(f_star - accumulator_force(gear, payout_m), 1.0) / (sin2 * v2)
+    # Past the design runout the valve closes over valve_closing_m of payout (area ~ the distance left).
+    left = np.clip((p_d + e["valve_closing_m"] - p) / e["valve_closing_m"], 0.0, 1.0)
+    c = np.where(p > p_d, c / np.maximum(left, 1e-12) ** 2, c)
     area = np.sqrt(e["fluid_density_kg_m3"] * ar ** 3 / (2.0 * e["discharge_coefficient"] ** 2 * n ** 3 * c))
     return np.maximum(area, e["min_valve_area_m2"])
 
@@ -116,6 +141,8 @@ def add_arresting_gear(b: ModelBuilder, gear: dict, x_wire_m: float, y_fine_m: f
         b.add_beam(i, j, youngs, shear, area, i2, i2, torsion, r, r, axis2=(1.0, 0.0, 0.0),
                    mass_per_length=p["linear_density_kg_m"], rotary_per_length=p["linear_density_kg_m"] * r * r / 2,
                    exact_tangent=False)
+        # The rope's hysteresis: an axial dashpot alongside each beam (a bar of negligible stiffness).
+        b.add_bar(i, j, 1.0, damping=p["axial_damping_N_s"])
     weight = p["linear_density_kg_m"] * GRAVITY_MPS2
     for k, n in enumerate(nodes):
         b.add_plane_contact(n, p["support_stiffness_N_m"], damping=0.0, friction=p["support_friction"],

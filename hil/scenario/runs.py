@@ -20,6 +20,7 @@ class RunResult:
     summary: dict       # the JSON summary
     log: np.ndarray     # (rows, N_LOG) time history, columns LOG_CHANNELS
     beam_tan: float     # glide-path slope (deck frame), for plots
+    sim: Sim | None = None  # the simulation as it ended (the handover state at the threshold)
 
 
 def _fly(sim: Sim, duration_s: float) -> tuple[np.ndarray, float, int, bool]:
@@ -99,4 +100,36 @@ def run_approach(cfg: Config) -> RunResult:
         "wall_s": wall,
         "sim_s": steps * sim.model.dt,
     }
-    return RunResult(summary, log, sim.model.beam_tan)
+    return RunResult(summary, log, sim.model.beam_tan, sim)
+
+
+def trap_summary(trap: dict, t0: float) -> dict:
+    """The full-order trap's summary on the scenario's clock (the trap started at t0)."""
+    out = dict(trap)
+    for key in ("t_engage_s", "t_stop_s"):
+        if out[key] is not None:
+            out[key] += t0
+    return out
+
+
+def run_arrest(cfg: Config, scenario: str = "default", partitioned: bool = False, progress=None):
+    """The trap with the full-order backend: after the approach (scenario "default") or from the
+    threshold with scenario [arrest]'s engaging conditions ("arrest"). Returns (summary, approach
+    RunResult or None, ArrestResult, handover)."""
+    from .arrest import handover_at_threshold, handover_from_approach, run_trap
+
+    approach = None
+    if scenario == "arrest":
+        handover = handover_at_threshold(cfg)
+    else:
+        approach = run_approach(cfg)
+        if not approach.summary["reached_threshold"]:
+            return dict(approach.summary, engaged=False), approach, None, None
+        handover = handover_from_approach(cfg, approach.sim)
+    trap = run_trap(cfg, handover, partitioned=partitioned, progress=progress)
+    summary = trap_summary(trap.summary, handover.t_s)
+    if approach is not None:
+        summary = {**approach.summary, **summary, "wall_s": approach.summary["wall_s"] + trap.summary["wall_s"],
+                   "approach_wall_s": approach.summary["wall_s"], "trap_wall_s": trap.summary["wall_s"]}
+    summary["coupling"] = "partitioned" if partitioned else "monolithic"
+    return summary, approach, trap, handover
