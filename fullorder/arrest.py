@@ -120,6 +120,8 @@ def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: 
              for k, p in enumerate(points)]
     hook = add_hook(b, body, setup.hook, ac["hook"], x_cg, r0)
     n_aircraft = len(b.nodes)
+    if not prescribed_body:
+        _keep_aircraft_totals(b, body, set(int(t[1]) for t in b.tires), n_aircraft)
     wire, group = None, -1
     if wire_index >= 0:
         wire = add_arresting_gear(b, setup.arresting_gear, setup.wires_x_m[wire_index], y_fine_m)
@@ -130,6 +132,25 @@ def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: 
                                     slip_velocity=0.05, onset=2e-3)
     model = b.build()
     return _Built(model, body, gears, hook, wire, wire_index, group, n_aircraft, np.array(hook.beams))
+
+
+def _keep_aircraft_totals(b: ModelBuilder, body: int, spin_nodes: set, n_aircraft: int) -> None:
+    """Table 2's mass and inertia are the whole aircraft's: take the gears' and the hook's share (mass
+    and inertia about the CG) off the airframe body, so the totals stay as configured."""
+    x_cg = b.nodes[body]
+    mass, inertia = 0.0, np.zeros((3, 3))
+    for k in range(n_aircraft):
+        if k == body or k in spin_nodes:
+            continue
+        m = b.node_mass[k][0]
+        r = b.nodes[k] - x_cg
+        mass += m
+        inertia += m * (np.dot(r, r) * np.eye(3) - np.outer(r, r)) + np.diag(b.node_mass[k][3:])
+    b.node_mass[body][:3] -= mass
+    k = next(i for i, r in enumerate(b.rigid) if r[0] == body)
+    b.rigid[k] = (body, b.rigid[k][1] - inertia)
+    if b.node_mass[body][0] <= 0.0 or np.linalg.eigvalsh(b.rigid[k][1]).min() <= 0.0:
+        raise ValueError("the gears and hook weigh more than the aircraft, or carry more of its inertia")
 
 
 def _rigid_velocity(model: FEModel, st: FEState, pose: BodyState, n_nodes: int, skip: set) -> None:

@@ -15,17 +15,18 @@ from .config import SECTIONS, Config, ConfigError, load_config
 
 def _config_args(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("configuration")
-    g.add_argument("--config", metavar="DIR", help="directory whose aircraft/control/carrier/environment/"
-                   "scenario .toml files replace the shipped ones")
+    g.add_argument("--config", metavar="DIR", help="directory whose " + "/".join(SECTIONS)
+                   + " .toml files replace the shipped ones")
     for name in SECTIONS:
-        g.add_argument(f"--{name}", metavar="FILE", help=f"{name} TOML file (wins over --config)")
+        g.add_argument(f"--{name.replace('_', '-')}-file", dest=f"{name}_file", metavar="FILE",
+                       help=f"{name} TOML file (wins over --config)")
     g.add_argument("--seed", type=int, help="random seed of the environment (deck motion, air wake)")
     g.add_argument("--no-wake", action="store_true", help="switch the carrier air wake off")
     g.add_argument("--no-deck-motion", action="store_true", help="switch the deck motion off")
 
 
 def _load(args: argparse.Namespace) -> Config:
-    cfg = load_config(args.config, **{n: getattr(args, n) for n in SECTIONS})
+    cfg = load_config(args.config, **{n: getattr(args, f"{n}_file") for n in SECTIONS})
     if args.seed is not None:
         cfg = cfg.with_value("environment", "seed", args.seed)
     if args.no_wake:
@@ -94,19 +95,16 @@ def _trap_text(s: dict) -> str:
     lo, hi = s["vertical_accel_range_mps2"]
     return (
         f"trap ({s['coupling']} full-order model, {s['dofs']} dofs): wire {s['wire']} engaged at t = "
-        f"{s['t_engage_s']:.3f} s at {s['engaging_speed_mps']:.1f} m/s; {stop}
-"
-        f"  peak hook load {s['peak_hook_load_kN']:.0f} kN, peak deceleration {s['peak_decel_mps2']:.1f} m/s^2 "
-        f"(vertical {lo:+.1f}..{hi:+.1f} m/s^2), max hook stress {s['max_hook_stress_MPa']:.0f} MPa
-"
+        f"{s['t_engage_s']:.3f} s at {s['engaging_speed_mps']:.1f} m/s; {stop}\n"
+        f"  peak hook load {s['peak_hook_load_kN']:.0f} kN ({s['peak_hook_load_10hz_kN']:.0f} kN at 10 Hz), peak deceleration {s['peak_decel_mps2']:.1f} m/s^2 "
+        f"(vertical {lo:+.1f}..{hi:+.1f} m/s^2), max hook stress {s['max_hook_stress_MPa']:.0f} MPa\n"
         f"  tire peaks: main left {s['peak_mlg_left_kN']:.0f} kN, main right {s['peak_mlg_right_kN']:.0f} kN, "
-        f"nose {s['peak_nlg_kN']:.0f} kN; energy balance error {100 * s['energy_balance_error']:.3f} %
-"
-        f"  trap: {s['trap_wall_s'] if 'trap_wall_s' in s else s['wall_s']:.1f} s wall time")
+        f"nose {s['peak_nlg_kN']:.0f} kN; energy balance error {100 * s['energy_balance_error']:.3f} %\n"
+        f"  full-order arrest (engagement to stop): {s['wall_s']:.1f} s wall time")
 
 
 def _trap_progress(t: float, limit: float) -> None:
-    print(f"full-order trap: t = {t:.2f} s (limit {limit:.1f} s)", end="", file=sys.stderr, flush=True)
+    print(f"\rfull-order trap: t = {t:.2f} s (limit {limit:.1f} s)", end="", file=sys.stderr, flush=True)
 
 
 def cmd_fly(args) -> int:

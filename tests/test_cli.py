@@ -26,3 +26,8 @@ def test_bench_approach_json(capsys):
     assert main(["bench", "approach", "--json", "--repeats", "1", "--no-wake"]) == 0
     s = json.loads(capsys.readouterr().out)
     assert s["realtime_factor"] > 0.0
+
+
+def test_arrest_scenario_needs_the_fullorder_backend(capsys):
+    assert main(["fly", "--scenario", "arrest", "--backend", "none"]) == 2
+    assert "--backend fullorder" in capsys.readouterr().err

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from fullorder.components.arresting_gear import add_arresting_gear, valve_area
+from fullorder.components.arresting_gear import point_mass_runout, valve_area
 from fullorder.integrators.generalized_alpha import static
 from fullorder.model import ModelBuilder, new_state
 from fullorder.solver import Solver
@@ -163,34 +163,11 @@ def test_sheave_cable_pays_out_and_stretches_like_a_rope_over_a_pulley():
     assert st.sheave_force[0] == pytest.approx(m * G, rel=1e-6)
 
 
-def _engine_runout(gear: dict, speed: float, mass: float = 14000.0) -> float:
-    """A point mass caught centred by the pendant at `speed`: its travel to rest [m]."""
-    b = ModelBuilder(gravity=(0.0, 0.0, 0.0))
-    x_wire = 0.0
-    hook = b.add_node((x_wire - 0.3, 0.0, -gear["pendant"]["height_m"]), 3, mass)
-    b.fix(hook, (2,))
-    parts = add_arresting_gear(b, gear, x_wire, 0.0)
-    b.add_cable_contact(hook, parts.fine, 0.05, 2e8, capture=True, damping=1e8, friction=0.1, onset=2e-3)
-    model = b.build()
-    st = new_state(model)
-    st.v[model.dof[hook, 0]] = speed
-    s = Solver(model, 4e-4)
-    s.start(st)
-    x0 = None
-    for _ in range(20000):
-        s.step(st)
-        if x0 is None and st.segment_capture_t[0] >= 0.0:
-            x0 = st.u[model.dof[hook, 0]]
-        if x0 is not None and st.v[model.dof[hook, 0]] <= 0.0:
-            break
-    return st.u[model.dof[hook, 0]] - x0
-
-
 def test_arresting_engine_gives_a_constant_runout_over_engaging_speeds():
     """Constant-runout valve with the weight setting matched: engaging speeds 50-70 m/s stop within
     10 % of each other (without thrust here, so short of the design runout that allows for it)."""
     gear = load_config().arresting_gear
-    runouts = [_engine_runout(gear, v) for v in (50.0, 60.0, 70.0)]
+    runouts = [point_mass_runout(gear, v, 14000.0) for v in (50.0, 60.0, 70.0)]
     assert max(runouts) / min(runouts) < 1.10, runouts
 
 

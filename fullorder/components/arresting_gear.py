@@ -204,3 +204,32 @@ def add_arresting_gear(b: ModelBuilder, gear: dict, x_wire_m: float, y_fine_m: f
 def _design_payout(gear: dict) -> float:
     l0 = 0.5 * gear["pendant"]["sheave_span_m"]
     return math.hypot(gear["engine"]["design_runout_m"], l0) - l0
+
+
+def point_mass_runout(gear: dict, speed_mps: float, mass_kg: float, dt_s: float = 4e-4, thrust_N: float = 0.0) -> float:
+    """Travel [m] from engagement to rest of a point mass caught centred at speed_mps by one wire's
+    gear (no airframe, gear or hook: the engine and cable alone), with a constant thrust."""
+    from ..solver import Solver
+    from ..model import new_state
+
+    b = ModelBuilder()
+    hook = b.add_node((-0.3, 0.0, -gear["pendant"]["height_m"]), 3, mass_kg)
+    b.fix(hook, (2,))
+    parts = add_arresting_gear(b, gear, 0.0, 0.0)
+    b.add_cable_contact(hook, parts.fine, 0.05, 2e8, capture=True, damping=1e8, friction=0.1, onset=2e-3)
+    if thrust_N:
+        b.load(hook, 0, [0.0, 1.0], [thrust_N, thrust_N])
+    model = b.build()
+    st = new_state(model)
+    d = model.dof[hook, 0]
+    st.v[d] = speed_mps
+    solver = Solver(model, dt_s)
+    solver.start(st)
+    x0 = None
+    for _ in range(int(20.0 / dt_s)):
+        solver.step(st)
+        if x0 is None and st.segment_capture_t[0] >= 0.0:
+            x0 = st.u[d]
+        if x0 is not None and st.v[d] <= 0.0:
+            return float(st.u[d] - x0)
+    raise RuntimeError(f"the point mass at {speed_mps} m/s did not stop within 20 s")

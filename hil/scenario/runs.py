@@ -129,7 +129,7 @@ def run_arrest(cfg: Config, scenario: str = "default", partitioned: bool = False
     trap = run_trap(cfg, handover, partitioned=partitioned, progress=progress)
     summary = trap_summary(trap.summary, handover.t_s)
     if approach is not None:
-        summary = {**approach.summary, **summary, "wall_s": approach.summary["wall_s"] + trap.summary["wall_s"],
-                   "approach_wall_s": approach.summary["wall_s"], "trap_wall_s": trap.summary["wall_s"]}
+        # wall_s: the full-order arrest from engagement to stop; the approach's is approach_wall_s.
+        summary = {**approach.summary, **summary, "approach_wall_s": approach.summary["wall_s"]}
     summary["coupling"] = "partitioned" if partitioned else "monolithic"
     return summary, approach, trap, handover
