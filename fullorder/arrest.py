@@ -99,6 +99,8 @@ class _Built:
     group: int                # the throat's capture group, -1 none
     n_aircraft_nodes: int
     hook_beams: np.ndarray
+    attached_mass_kg: float       # gears and hook
+    attached_inertia: np.ndarray  # (3, 3) kg m^2 about the CG, model frame at the build pose
 
 
 def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: float, prescribed_body: bool) -> _Built:
@@ -120,8 +122,13 @@ def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: 
              for k, p in enumerate(points)]
     hook = add_hook(b, body, setup.hook, ac["hook"], x_cg, r0)
     n_aircraft = len(b.nodes)
-    if not prescribed_body:
-        _keep_aircraft_totals(b, body, set(int(t[1]) for t in b.tires), n_aircraft)
+    attached = _attached_share(b, body, {int(t[1]) for t in b.tires}, n_aircraft)
+    if not prescribed_body:  # Table 2 is the whole aircraft: the body carries what the parts do not
+        b.node_mass[body][:3] -= attached[0]
+        k = next(i for i, r in enumerate(b.rigid) if r[0] == body)
+        b.rigid[k] = (body, b.rigid[k][1] - attached[1])
+        if b.node_mass[body][0] <= 0.0 or np.linalg.eigvalsh(b.rigid[k][1]).min() <= 0.0:
+            raise ValueError("the gears and hook weigh more than the aircraft, or carry more of its inertia")
     wire, group = None, -1
     if wire_index >= 0:
         wire = add_arresting_gear(b, setup.arresting_gear, setup.wires_x_m[wire_index], y_fine_m)
@@ -131,12 +138,13 @@ def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: 
                                     damping=con["cable_damping_N_s_m2"], friction=con["cable_friction"],
                                     slip_velocity=0.05, onset=2e-3)
     model = b.build()
-    return _Built(model, body, gears, hook, wire, wire_index, group, n_aircraft, np.array(hook.beams))
+    return _Built(model, body, gears, hook, wire, wire_index, group, n_aircraft, np.array(hook.beams), *attached)
 
 
-def _keep_aircraft_totals(b: ModelBuilder, body: int, spin_nodes: set, n_aircraft: int) -> None:
-    """Table 2's mass and inertia are the whole aircraft's: take the gears' and the hook's share (mass
-    and inertia about the CG) off the airframe body, so the totals stay as configured."""
+def _attached_share(b: ModelBuilder, body: int, spin_nodes: set, n_aircraft: int) -> tuple[float, np.ndarray]:
+    """Mass [kg] and inertia about the CG [kg m^2, model frame] of the gears and the hook: Table 2's
+    mass and inertia are the whole aircraft's, so the airframe body (or the flight model's airframe,
+    in the partitioned form) carries the rest."""
     x_cg = b.nodes[body]
     mass, inertia = 0.0, np.zeros((3, 3))
     for k in range(n_aircraft):
@@ -146,11 +154,7 @@ def _keep_aircraft_totals(b: ModelBuilder, body: int, spin_nodes: set, n_aircraf
         r = b.nodes[k] - x_cg
         mass += m
         inertia += m * (np.dot(r, r) * np.eye(3) - np.outer(r, r)) + np.diag(b.node_mass[k][3:])
-    b.node_mass[body][:3] -= mass
-    k = next(i for i, r in enumerate(b.rigid) if r[0] == body)
-    b.rigid[k] = (body, b.rigid[k][1] - inertia)
-    if b.node_mass[body][0] <= 0.0 or np.linalg.eigvalsh(b.rigid[k][1]).min() <= 0.0:
-        raise ValueError("the gears and hook weigh more than the aircraft, or carry more of its inertia")
+    return mass, inertia
 
 
 def _rigid_velocity(model: FEModel, st: FEState, pose: BodyState, n_nodes: int, skip: set) -> None:
@@ -192,6 +196,13 @@ class ArrestRun:
         _rigid_velocity(self.built.model, self.st, pose, self.built.n_aircraft_nodes, self._spin_nodes())
         self.solver = Solver(self.built.model, self.dt, _scheme(setup.arrest))
         self.solver.start(self.st)
+        self.hook_stress_peak = np.zeros(len(self.built.hook.beams))  # Pa, per hook beam over the run
+
+    def attached_share_body(self) -> tuple[float, np.ndarray]:
+        """Mass [kg] and inertia about the CG [kg m^2, body frame] of the gears and hook: what the
+        flight model's airframe leaves out in the partitioned form."""
+        r0 = self.pose.attitude
+        return self.built.attached_mass_kg, r0.T @ self.built.attached_inertia @ r0
 
     def _throat_guess(self, pose: BodyState) -> np.ndarray:
         h = self.setup.aircraft["hook"]
@@ -331,6 +342,7 @@ class ArrestRun:
             out[COL["cable_right_N"]] = st.beam_force[self._pendant_beam(xt[1] + 3.5), 0]
             out[COL["purchase_left_N"]], out[COL["purchase_right_N"]] = st.sheave_force[list(bt.wire.sheave_cables)]
             out[COL["payout_m"]] = -st.u[m.dof[bt.wire.crosshead, 0]]
+        np.maximum(self.hook_stress_peak, st.beam_stress[bt.hook_beams], out=self.hook_stress_peak)
         out[COL["hook_stress_Pa"]] = st.beam_stress[bt.hook_beams].max()
         out[COL["hook_pitch_rad"]] = st.torsion_out[bt.hook.hold_down[0], 0]
         out[COL["hook_yaw_rad"]] = st.torsion_out[bt.hook.centring, 0]
@@ -359,6 +371,10 @@ class ArrestRun:
     def _summary(self, log, t_engage, x_engage, v_engage, t_stop, outcome, wall) -> dict:
         out = arrest_summary(log, t_engage, x_engage, v_engage, t_stop, outcome, wall, self.built.model.n_dof)
         out["mass_kg"] = self.setup.aircraft["mass"]["mass_kg"]
+        # Peak von Mises stress along the hook, by part (paper Figs. 16-17: where it peaks).
+        out["hook_stress_by_part_MPa"] = {
+            part: float(max(p for p, q in zip(self.hook_stress_peak, self.built.hook.beam_parts) if q == part) / 1e6)
+            for part in ("y_frame", "shank", "point")}
         return out
 
 

@@ -57,12 +57,12 @@ def test_free_flight_before_touchdown_matches_the_rk4_flight_model(cfg):
 
 def test_table5_peak_load_and_stopping_distance_match_mil_std_2066(table5):
     """MIL-STD-2066 gives 563 kN and 69 m for this case. Its forcing functions are rigid-body load
-    shapes, so the peak compared is the hook load's 10 Hz low-pass (the raw peak, with the cable's
-    wave content, is reported beside it and is within 15 %)."""
+    shapes, so the peak compared is the hook load's 10 Hz low-pass; the raw peak, with the cable's
+    wave content, is held to the same 10 %."""
     s = table5.summary
     assert s["engaged"] and s["outcome"] == "stopped"
     assert s["peak_hook_load_10hz_kN"] == pytest.approx(563.0, rel=0.10)
-    assert s["peak_hook_load_kN"] == pytest.approx(563.0, rel=0.15)
+    assert s["peak_hook_load_kN"] == pytest.approx(563.0, rel=0.10)
     assert s["stopping_distance_m"] == pytest.approx(69.0, rel=0.10)
 
 

@@ -141,6 +141,10 @@ def run_trap(cfg: Config, handover: Handover, partitioned: bool = False, progres
     length = cfg.carrier["deck"]["landing_area_length_m"]
     if partitioned:
         run = ArrestRun(setup, handover.pose, airframe=flight.step, progress=progress, landing_length_m=length)
+        # The full-order model carries the gears and hook: the flight model's airframe the rest.
+        mass, inertia = run.attached_share_body()
+        rest = af.inertia - inertia
+        flight.af = af._replace(mass=af.mass - mass, inertia=rest, inertia_inv=np.linalg.inv(rest))
     else:
         run = ArrestRun(setup, handover.pose, loads=flight, progress=progress, landing_length_m=length)
     return run.run()
