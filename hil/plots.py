@@ -122,7 +122,7 @@ def trap_figures(trap_log: np.ndarray, t0: float, summary: dict, approach_log: n
     if approach_log is not None:
         ta = approach_log[:, LOG["t_s"]]
         axs[0, 0].plot(ta, -approach_log[:, LOG["climb_rate_mps"]], lw=1.0, color="0.5", label="approach (RK4)")
-        axs[0, 1].plot(ta, approach_log[:, LOG["range_rate_mps"]], lw=1.0, color="0.5", label="approach (RK4)")
+        axs[0, 1].plot(ta, -approach_log[:, LOG["range_rate_mps"]], lw=1.0, color="0.5", label="approach (RK4)")
     _panel(axs[0, 0], t, [(c("vz_mps"), "trap (Newmark)")], "vertical velocity, down [m/s]")
     _panel(axs[0, 1], t, [(c("vx_mps"), "trap (Newmark)")], "longitudinal velocity over the deck [m/s]")
     _panel(axs[1, 0], t, [(az_f, f"vertical, {ACCEL_CUTOFF_HZ:g} Hz low-pass")], "acceleration, down [m/s^2]")

@@ -94,3 +94,13 @@ def test_halving_the_newmark_step_changes_peak_load_and_distance_by_under_1_perc
     s = run_trap(fine, handover_at_threshold(fine)).summary
     assert s["peak_hook_load_kN"] == pytest.approx(table5.summary["peak_hook_load_kN"], rel=0.01)
     assert s["stopping_distance_m"] == pytest.approx(table5.summary["stopping_distance_m"], rel=0.01)
+
+
+def test_trap_figures_are_written(table5, tmp_path):
+    from hil.plots import nondimensional_load, trap_figures
+
+    paths = trap_figures(table5.log, 0.0, table5.summary, None, tmp_path)
+    assert [p.name for p in paths] == ["trap_fig12.png", "trap_fig15.png", "trap_fig10.png"]
+    assert all(p.stat().st_size > 10_000 for p in paths)
+    d_n, l_n = nondimensional_load(table5.log, 0.0, table5.summary)
+    assert d_n[0] == 0.0 and d_n[-1] == pytest.approx(1.0, abs=0.02)  # x / R runs to the stop
