@@ -10,6 +10,8 @@ import sys
 import time
 from pathlib import Path
 
+from fullorder.solver import FEMConvergenceError
+
 from .config import SECTIONS, Config, ConfigError, load_config
 
 
@@ -264,6 +266,9 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"tailhook: configuration error: {exc}", file=sys.stderr)
         return 2
+    except FEMConvergenceError as exc:
+        print(f"\ntailhook: the full-order model failed: {exc}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

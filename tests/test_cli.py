@@ -31,3 +31,12 @@ def test_bench_approach_json(capsys):
 def test_arrest_scenario_needs_the_fullorder_backend(capsys):
     assert main(["fly", "--scenario", "arrest", "--backend", "none"]) == 2
     assert "--backend fullorder" in capsys.readouterr().err
+
+
+def test_a_hook_that_does_not_fit_is_a_configuration_error(tmp_path, capsys):
+    from hil.config import DATA_DIR
+
+    text = (DATA_DIR / "hook.toml").read_text().replace("y_frame_length_m = 1.0", "y_frame_length_m = 2.5")
+    (tmp_path / "hook.toml").write_text(text)
+    assert main(["fly", "--scenario", "arrest", "--hook-file", str(tmp_path / "hook.toml")]) == 2
+    assert "hook" in capsys.readouterr().err

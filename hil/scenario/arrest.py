@@ -23,7 +23,7 @@ from ..airframe.dynamics import airframe_rk4_step, airframe_wrench
 from ..airframe.model import AirframeModel, build_airframe
 from ..airframe.propulsion import spool
 from ..airframe.rigid_body import N_STATE, QUAT, RATE, VEL
-from ..config import Config
+from ..config import Config, ConfigError
 from ..environment.carrier import build_carrier, wind_vectors
 from ..frames import euler_to_quat_py, quat_to_dcm
 from .build import solve_level_trim
@@ -139,12 +139,15 @@ def run_trap(cfg: Config, handover: Handover, partitioned: bool = False, progres
     flight = FlightModelLoads(af, handover, cfg.scenario["arrest"]["throttle"])
     setup = arrest_setup(cfg)
     length = cfg.carrier["deck"]["landing_area_length_m"]
+    try:
+        run = (ArrestRun(setup, handover.pose, airframe=flight.step, progress=progress, landing_length_m=length)
+               if partitioned else
+               ArrestRun(setup, handover.pose, loads=flight, progress=progress, landing_length_m=length))
+    except ValueError as exc:  # geometry or parameters the builders reject
+        raise ConfigError(f"full-order model: {exc}") from None
     if partitioned:
-        run = ArrestRun(setup, handover.pose, airframe=flight.step, progress=progress, landing_length_m=length)
         # The full-order model carries the gears and hook: the flight model's airframe the rest.
         mass, inertia = run.attached_share_body()
         rest = af.inertia - inertia
         flight.af = af._replace(mass=af.mass - mass, inertia=rest, inertia_inv=np.linalg.inv(rest))
-    else:
-        run = ArrestRun(setup, handover.pose, loads=flight, progress=progress, landing_length_m=length)
     return run.run()
