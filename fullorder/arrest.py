@@ -92,7 +92,7 @@ def _inertia(aircraft: dict) -> np.ndarray:
 class _Built:
     model: FEModel
     body: int
-    gears: list               # LandingGearParts, GEAR_NAMES order
+    gears: list[LandingGearParts]  # GEAR_NAMES order
     hook: HookParts
     wire: ArrestingGearParts | None
     wire_index: int           # 0-based, -1 none
