@@ -24,18 +24,21 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from .components.arresting_gear import ArrestingGearParts, add_arresting_gear
 from .components.hook import HookParts, add_hook
 from .components.landing_gear import LandingGearParts, add_landing_gear
 from .elements.rotation import rot_log
 from .integrators.generalized_alpha import generalized_alpha, hht, newmark
+from .interface import InterfaceProbe
 from .model import E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN, FEModel, FEState, ModelBuilder, new_state, transfer_state
 from .solver import Solver
 
 GRAVITY_MPS2 = 9.80665
 PASSED_WIRE_M = 1.0   # the throat this far past a wire without catching it: the wire is missed
 GEAR_NAMES = ("nose", "main_left", "main_right")
+PARTS = (*GEAR_NAMES, "hook", "wire")   # what a model can hold; the wire needs the hook
 
 CHANNELS = (
     "t_s", "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps", "roll_rad", "pitch_rad", "yaw_rad",
@@ -45,6 +48,9 @@ CHANNELS = (
     *(f"{g}_{q}" for g in GEAR_NAMES for q in ("tire_N", "tire_long_N", "tire_lat_N", "stroke_m", "strut_N",
                                                   "gas_N", "oil_N")),
     "energy_kinetic_J", "energy_stored_J", "energy_dissipated_J", "energy_external_J", "wire", "engaged",
+    "quat_w", "quat_x", "quat_y", "quat_z", "throat_y_m", "throat_vx_mps", "throat_vy_mps", "throat_vz_mps",
+    *(f"{c}_on_airframe_{q}" for c in (*GEAR_NAMES, "hook")
+      for q in ("fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm")),
 )
 COL = {c: i for i, c in enumerate(CHANNELS)}
 
@@ -75,6 +81,36 @@ class ArrestResult:
     summary: dict
     log: np.ndarray           # (rows, len(CHANNELS))
     setup: ArrestSetup = field(repr=False)
+    snapshots: list = field(default_factory=list, repr=False)  # SnapshotSegment, if asked for
+
+
+ELEMENT_OUTPUTS = ("bar_force", "spring_force", "contact_force", "segment_force", "sheave_force", "strut_out",
+                   "tire_out", "torsion_out", "beam_force", "beam_stress")  # FEState's per-element forces
+
+
+class SnapshotSegment:
+    """Full-state snapshots (u, v, a; each node's rotation as a rotation vector) and the elements'
+    forces (ELEMENT_OUTPUTS, as FEState holds them) while one model was in use: what POD and ECSW
+    are trained on. The model's reference positions, dof map and lumped masses come with them."""
+
+    def __init__(self, model: FEModel, wire_index: int, node_ranges: dict):
+        self.model, self.wire_index, self.node_ranges = model, wire_index, node_ranges
+        self._rows: dict[str, list] = {k: [] for k in ("t_s", "u", "v", "a", "rotvec", *ELEMENT_OUTPUTS)}
+        self.arrays: dict[str, np.ndarray] = {}
+
+    def add(self, st: FEState) -> None:
+        rows = self._rows
+        rows["t_s"].append(float(st.t[0]))
+        for k in ("u", "v", "a"):
+            rows[k].append(getattr(st, k).copy())
+        rows["rotvec"].append(Rotation.from_matrix(st.rot).as_rotvec())
+        for k in ELEMENT_OUTPUTS:
+            rows[k].append(getattr(st, k).copy())
+
+    def finish(self) -> "SnapshotSegment":
+        self.arrays = {k: np.asarray(v, dtype=float) for k, v in self._rows.items()}
+        self.arrays.update(x0=self.model.x0, dof=self.model.dof, mass=self.model.mass)
+        return self
 
 
 def _scheme(arrest: dict):
@@ -92,8 +128,8 @@ def _inertia(aircraft: dict) -> np.ndarray:
 class _Built:
     model: FEModel
     body: int
-    gears: list[LandingGearParts]  # GEAR_NAMES order
-    hook: HookParts
+    gears: dict                 # GEAR_NAMES -> LandingGearParts, the gears built
+    hook: HookParts | None
     wire: ArrestingGearParts | None
     wire_index: int           # 0-based, -1 none
     group: int                # the throat's capture group, -1 none
@@ -101,14 +137,30 @@ class _Built:
     hook_beams: np.ndarray
     attached_mass_kg: float       # gears and hook
     attached_inertia: np.ndarray  # (3, 3) kg m^2 about the CG, model frame at the build pose
+    node_ranges: dict             # part ("airframe", GEAR_NAMES, "hook", "wire") -> (first, stop) node
+    probes: dict                  # GEAR_NAMES, "hook" -> InterfaceProbe of its load on the airframe
 
 
-def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: float, prescribed_body: bool) -> _Built:
+def _check_parts(parts) -> tuple:
+    parts = tuple(parts)
+    unknown = [p for p in parts if p not in PARTS]
+    if unknown:
+        raise ValueError(f"unknown model parts {unknown}; allowed: {', '.join(PARTS)}")
+    if "wire" in parts and "hook" not in parts:
+        raise ValueError("a model with the wire needs the hook (its throat catches the pendant)")
+    return parts
+
+
+def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: float, prescribed_body: bool,
+                parts=PARTS) -> _Built:
     """The full-order model at the airframe's pose (all rotations start at the identity, so body-frame
-    data are rotated into the frame here), with wire `wire_index` (-1: none)."""
+    data are rotated into the frame here), with the given parts (PARTS) and wire `wire_index` (-1:
+    none; ignored without "wire" in parts)."""
+    parts = _check_parts(parts)
     b = ModelBuilder(gravity=(0.0, 0.0, GRAVITY_MPS2))
     r0, x_cg = pose.attitude, pose.position
     body = b.add_node(x_cg, 6)
+    ranges = {"airframe": (0, 1)}
     ac = setup.aircraft
     if prescribed_body:  # the caller moves the airframe: a massless body carrying the attachments
         b.add_rigid_body(body, 0.0, np.eye(3) * 1e-6)
@@ -117,10 +169,18 @@ def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: 
     else:
         b.add_rigid_body(body, ac["mass"]["mass_kg"], r0 @ _inertia(ac) @ r0.T)
     lg = setup.landing_gear
-    points = (ac["gear"]["nose_m"], ac["gear"]["main_left_m"], ac["gear"]["main_right_m"])
-    gears = [add_landing_gear(b, body, lg["nose" if k == 0 else "main"], lg["strut"], p, x_cg, r0)
-             for k, p in enumerate(points)]
-    hook = add_hook(b, body, setup.hook, ac["hook"], x_cg, r0)
+    gears = {}
+    for name in GEAR_NAMES:
+        if name in parts:
+            first = len(b.nodes)
+            gears[name] = add_landing_gear(b, body, lg["nose" if name == "nose" else "main"], lg["strut"],
+                                           ac["gear"][f"{name}_m"], x_cg, r0)
+            ranges[name] = (first, len(b.nodes))
+    hook = None
+    if "hook" in parts:
+        first = len(b.nodes)
+        hook = add_hook(b, body, setup.hook, ac["hook"], x_cg, r0)
+        ranges["hook"] = (first, len(b.nodes))
     n_aircraft = len(b.nodes)
     attached = _attached_share(b, body, {int(t[1]) for t in b.tires}, n_aircraft)
     if not prescribed_body:  # Table 2 is the whole aircraft: the body carries what the parts do not
@@ -130,15 +190,22 @@ def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: 
         if b.node_mass[body][0] <= 0.0 or np.linalg.eigvalsh(b.rigid[k][1]).min() <= 0.0:
             raise ValueError("the gears and hook weigh more than the aircraft, or carry more of its inertia")
     wire, group = None, -1
-    if wire_index >= 0:
+    if wire_index >= 0 and "wire" in parts:
         wire = add_arresting_gear(b, setup.arresting_gear, setup.wires_x_m[wire_index], y_fine_m)
+        ranges["wire"] = (n_aircraft, len(b.nodes))
         con = setup.hook["contact"]
         radius = con["throat_radius_m"] + 0.5 * setup.arresting_gear["pendant"]["diameter_m"]
         group = b.add_cable_contact(hook.throat, wire.fine, radius, con["cable_stiffness_N_m"], capture=True,
                                     damping=con["cable_damping_N_s_m2"], friction=con["cable_friction"],
-                                    slip_velocity=0.05, onset=2e-3)
+                                    slip_velocity=con["cable_slip_velocity_mps"], onset=2e-3)
+    else:
+        wire_index = -1
     model = b.build()
-    return _Built(model, body, gears, hook, wire, wire_index, group, n_aircraft, np.array(hook.beams), *attached)
+    probes = {name: InterfaceProbe(model, body, struts=[g.strut]) for name, g in gears.items()}
+    if hook is not None:
+        probes["hook"] = InterfaceProbe(model, body, joints=list(hook.lug_joints), torsion_springs=list(hook.hold_down))
+    hook_beams = np.array(hook.beams if hook is not None else [], dtype=np.int64)
+    return _Built(model, body, gears, hook, wire, wire_index, group, n_aircraft, hook_beams, *attached, ranges, probes)
 
 
 def _attached_share(b: ModelBuilder, body: int, spin_nodes: set, n_aircraft: int) -> tuple[float, np.ndarray]:
@@ -181,10 +248,19 @@ class ArrestRun:
     stops, misses every wire and leaves the landing area, or reaches the time limit."""
 
     def __init__(self, setup: ArrestSetup, pose: BodyState, loads: Callable | None = None,
-                 airframe: Callable | None = None, progress: Callable | None = None, landing_length_m: float = 220.0):
+                 airframe: Callable | None = None, progress: Callable | None = None, landing_length_m: float = 220.0,
+                 parts=PARTS, throat_force: Callable | None = None, snapshot_interval_s: float | None = None):
+        """parts: what the model holds (PARTS); throat_force(t) -> (3,) N: a load on the hook's throat
+        (component runs of the hook alone); snapshot_interval_s: keep full-state and element-force
+        snapshots at this interval (ArrestResult.snapshots)."""
         if (loads is None) == (airframe is None):
             raise ValueError("give loads (monolithic) or airframe (partitioned), not both")
+        self.parts = _check_parts(parts)
+        if throat_force is not None and "hook" not in self.parts:
+            raise ValueError("a throat force needs the hook in the model")
         self.setup, self.loads, self.airframe, self.progress = setup, loads, airframe, progress
+        self.throat_force = throat_force
+        self.snapshot_interval_s = snapshot_interval_s
         self.partitioned = airframe is not None
         self.landing_length_m = landing_length_m
         self.dt = setup.arrest["dt_s"]
@@ -196,7 +272,9 @@ class ArrestRun:
         _rigid_velocity(self.built.model, self.st, pose, self.built.n_aircraft_nodes, self._spin_nodes())
         self.solver = Solver(self.built.model, self.dt, _scheme(setup.arrest))
         self.solver.start(self.st)
-        self.hook_stress_peak = np.zeros(len(self.built.hook.beams))  # Pa, per hook beam over the run
+        self.hook_stress_peak = np.zeros(len(self.built.hook_beams))  # Pa, per hook beam over the run
+        self.snapshots: list[SnapshotSegment] = []
+        self.wrench_row = np.zeros(6)
 
     def attached_share_body(self) -> tuple[float, np.ndarray]:
         """Mass [kg] and inertia about the CG [kg m^2, body frame] of the gears and hook: what the
@@ -219,7 +297,7 @@ class ArrestRun:
             xt = self._throat_guess(pose)
             dx = self.setup.wires_x_m[wire_index] - xt[0]
             y = xt[1] + pose.velocity[1] * dx / max(pose.velocity[0], 1.0)
-        return build_model(self.setup, pose, wire_index, y, self.partitioned)
+        return build_model(self.setup, pose, wire_index, y, self.partitioned, self.parts)
 
     def body_state(self) -> BodyState:
         m, st, b = self.built.model, self.st, self.built.body
@@ -231,7 +309,8 @@ class ArrestRun:
         old, st = self.built, self.st
         pose = self.body_state()
         # The aircraft's nodes keep their places: build at the original pose, with the new wire.
-        built = build_model(self.setup, self.pose, next_wire, self._fine_y(next_wire, pose), self.partitioned)
+        built = build_model(self.setup, self.pose, next_wire, self._fine_y(next_wire, pose), self.partitioned,
+                            self.parts)
         self.built = built
         self.st = transfer_state(st, built.model, old.n_aircraft_nodes)
         self.solver = Solver(built.model, self.dt, _scheme(self.setup.arrest))
@@ -275,21 +354,26 @@ class ArrestRun:
         t_engage, x_engage, v_engage, t_stop, outcome = None, None, None, None, "time limit"
         wrench = np.zeros(6)
         user = np.zeros(self.built.model.n_dof)
+        snap = (max(1, int(round(self.snapshot_interval_s / self.dt))) if self.snapshot_interval_s else 0)
         wall0 = time.perf_counter()
         wall_engaged = None
         for k in range(n_max):
             if k % stride == 0:
                 self._log_row(log[rows])
                 rows += 1
+            if snap and k % snap == 0:
+                self._snapshot()
             t = self.st.t[0]
+            if user.size != self.built.model.n_dof:
+                user = np.zeros(self.built.model.n_dof)
+            if self.throat_force is not None:
+                user[self.built.model.dof[self.built.hook.throat, :3]] = self.throat_force(t)
             if self.partitioned:
                 pose = self.airframe(t, self.dt, wrench)
-                self.solver.step(self.st, None, self._prescribed(pose))
+                self.solver.step(self.st, user, self._prescribed(pose))
                 wrench = self._ground_wrench()
             else:
                 force, moment = self.loads(t, self.body_state())
-                if user.size != self.built.model.n_dof:
-                    user = np.zeros(self.built.model.n_dof)
                 d = self.built.model.dof[self.built.body]
                 user[d[:3]], user[d[3:]] = force, moment
                 self.solver.step(self.st, user)
@@ -301,11 +385,14 @@ class ArrestRun:
                     v_engage = float(np.linalg.norm(body.velocity))
                     wall_engaged = time.perf_counter()
                 else:
-                    xt = self._node_position(self.built.hook.throat)[0]
+                    xt = self._node_position(self.built.hook.throat)[0] if self.built.wire_index >= 0 else 0.0
                     if self.built.wire_index >= 0 and xt > self.setup.wires_x_m[self.built.wire_index] + PASSED_WIRE_M:
                         self._switch_wire(_wire_ahead(self.setup, xt, self.built.wire_index + 1))
                     if body.position[0] > self.landing_length_m:
                         outcome = "bolter"
+                        break
+                    if "wire" not in self.parts and math.hypot(body.velocity[0], body.velocity[1]) < a["stop_speed_mps"]:
+                        t_stop, outcome = float(self.st.t[0]), "stopped"  # a component run on a prescribed path
                         break
             elif math.hypot(body.velocity[0], body.velocity[1]) < a["stop_speed_mps"]:
                 t_stop, outcome = float(self.st.t[0]), "stopped"
@@ -314,9 +401,18 @@ class ArrestRun:
                 self.progress(self.st.t[0], a["time_limit_s"])
         self._log_row(log[rows])
         rows += 1
+        if snap:
+            self._snapshot()
         wall = time.perf_counter() - (wall_engaged if wall_engaged is not None else wall0)
         return ArrestResult(self._summary(log[:rows], t_engage, x_engage, v_engage, t_stop, outcome, wall), log[:rows],
-                            self.setup)
+                            self.setup, [seg.finish() for seg in self.snapshots])
+
+    def _snapshot(self) -> None:
+        """Keep the full state and the element forces now (a new segment when the model changed)."""
+        if not self.snapshots or self.snapshots[-1].model is not self.built.model:
+            bt = self.built
+            self.snapshots.append(SnapshotSegment(bt.model, bt.wire_index, dict(bt.node_ranges)))
+        self.snapshots[-1].add(self.st)
 
     def _log_row(self, out: np.ndarray) -> None:
         m, st, bt = self.built.model, self.st, self.built
@@ -342,18 +438,26 @@ class ArrestRun:
             out[COL["cable_right_N"]] = st.beam_force[self._pendant_beam(xt[1] + 3.5), 0]
             out[COL["purchase_left_N"]], out[COL["purchase_right_N"]] = st.sheave_force[list(bt.wire.sheave_cables)]
             out[COL["payout_m"]] = -st.u[m.dof[bt.wire.crosshead, 0]]
-        np.maximum(self.hook_stress_peak, st.beam_stress[bt.hook_beams], out=self.hook_stress_peak)
-        out[COL["hook_stress_Pa"]] = st.beam_stress[bt.hook_beams].max()
-        out[COL["hook_pitch_rad"]] = st.torsion_out[bt.hook.hold_down[0], 0]
-        out[COL["hook_yaw_rad"]] = st.torsion_out[bt.hook.centring, 0]
-        xt = self._node_position(bt.hook.throat)
-        out[COL["throat_x_m"]], out[COL["throat_z_m"]] = xt[0], xt[2]
-        out[COL["point_height_m"]] = -self._node_position(bt.hook.point)[2]
-        for g, gp in zip(GEAR_NAMES, bt.gears):
+        if bt.hook is not None:
+            np.maximum(self.hook_stress_peak, st.beam_stress[bt.hook_beams], out=self.hook_stress_peak)
+            out[COL["hook_stress_Pa"]] = st.beam_stress[bt.hook_beams].max()
+            out[COL["hook_pitch_rad"]] = st.torsion_out[bt.hook.hold_down[0], 0]
+            out[COL["hook_yaw_rad"]] = st.torsion_out[bt.hook.centring, 0]
+            xt = self._node_position(bt.hook.throat)
+            out[COL["throat_x_m"]], out[COL["throat_y_m"]], out[COL["throat_z_m"]] = xt
+            out[COL["throat_vx_mps"]:COL["throat_vx_mps"] + 3] = st.v[m.dof[bt.hook.throat, :3]]
+            out[COL["point_height_m"]] = -self._node_position(bt.hook.point)[2]
+        for g, gp in bt.gears.items():
             tire, strut = st.tire_out[gp.tire], st.strut_out[gp.strut]
             out[COL[f"{g}_tire_N"]], out[COL[f"{g}_tire_long_N"]], out[COL[f"{g}_tire_lat_N"]] = tire[0], tire[1], tire[2]
             out[COL[f"{g}_stroke_m"]], out[COL[f"{g}_strut_N"]] = strut[0], strut[2]
             out[COL[f"{g}_gas_N"]], out[COL[f"{g}_oil_N"]] = strut[3], strut[4]
+        for name, probe in bt.probes.items():
+            probe.wrench(st, self.wrench_row)
+            c = COL[f"{name}_on_airframe_fx_N"]
+            out[c:c + 6] = self.wrench_row
+        q = Rotation.from_matrix(r).as_quat()  # x, y, z, w
+        out[COL["quat_w"]], out[COL["quat_x"]], out[COL["quat_y"]], out[COL["quat_z"]] = q[3], q[0], q[1], q[2]
         e = st.energy
         out[COL["energy_kinetic_J"]], out[COL["energy_stored_J"]] = e[E_KINETIC], e[E_STRAIN]
         out[COL["energy_dissipated_J"]], out[COL["energy_external_J"]] = e[E_DISSIPATED], e[E_EXTERNAL]
@@ -372,9 +476,10 @@ class ArrestRun:
         out = arrest_summary(log, t_engage, x_engage, v_engage, t_stop, outcome, wall, self.built.model.n_dof)
         out["mass_kg"] = self.setup.aircraft["mass"]["mass_kg"]
         # Peak von Mises stress along the hook, by part (paper Figs. 16-17: where it peaks).
-        out["hook_stress_by_part_MPa"] = {
-            part: float(max(p for p, q in zip(self.hook_stress_peak, self.built.hook.beam_parts) if q == part) / 1e6)
-            for part in ("y_frame", "shank", "point")}
+        if self.built.hook is not None:
+            out["hook_stress_by_part_MPa"] = {
+                part: float(max(p for p, q in zip(self.hook_stress_peak, self.built.hook.beam_parts) if q == part) / 1e6)
+                for part in ("y_frame", "shank", "point")}
         return out
 
 

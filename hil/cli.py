@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 from fullorder.solver import FEMConvergenceError
+from rom.dataset import DatasetError
 
 from .config import SECTIONS, Config, ConfigError, load_config
 
@@ -202,8 +203,8 @@ def cmd_bench(args) -> int:
 
     if args.name == "fullorder":
         return _bench_fullorder(args)
-    if args.name != "approach":
-        raise ConfigError(f"unknown benchmark {args.name!r}; available: approach, fullorder")
+    if args.name == "datagen":
+        return _bench_datagen(args)
     cfg = _load(args)
     run_approach(cfg)  # compile and warm up
     rtf, step_us = [], []
@@ -224,6 +225,52 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def cmd_datagen(args) -> int:
+    from rom.dataset import dataset_info
+
+    if args.info:
+        info = dataset_info(Path(args.info))
+        lines = [f"dataset {info['dataset']} (sweep {info['sweep']}): {info['runs_done']} of {info['runs_total']} runs "
+                 f"done, {info['runs_failed']} failed, {info['runs_pending']} pending; {info['bytes'] / 1e6:.1f} MB"]
+        for kind, cov in info["coverage"].items():
+            lines.append(f"  {kind}: {cov['runs_done']} runs")
+            for key, c in cov["conditions"].items():
+                span = "-" if c["min"] is None else f"{c['min']:.4g}..{c['max']:.4g}"
+                lines.append(f"    {key:28s} range {c['range'][0]:.4g}..{c['range'][1]:.4g}  runs {span:22s} "
+                             f"{100 * c['filled_fraction']:.0f} % of the range's tenths")
+        lines += [f"  failed {f['run_id']}: {f['error']}" for f in info["failures"]]
+        _emit(args, info, "\n".join(lines))
+        return 0
+    if args.sweep is None or args.out is None:
+        raise ConfigError("datagen needs SWEEP and --out DIR (or --info DIR)")
+    from .datagen.execute import run_sweep
+    from .datagen.sweep import load_sweep
+
+    sweep = load_sweep(args.sweep)
+    t0 = time.perf_counter()
+    man = run_sweep(sweep, _load(args), args.out, workers=args.workers, scheduler=args.scheduler,
+                    retry_failed=args.retry_failed, progress=not args.json)
+    runs = man["runs"].values()
+    out = {"dataset": args.out, "sweep": sweep.name, "runs_total": len(man["runs"]),
+           "runs_done": sum(r["status"] == "done" for r in runs), "runs_failed": sum(r["status"] == "failed" for r in runs),
+           "wall_s": time.perf_counter() - t0}
+    _emit(args, out, f"datagen {sweep.name}: {out['runs_done']} of {out['runs_total']} runs done, {out['runs_failed']} "
+                     f"failed, in {out['wall_s']:.0f} s; `tailhook datagen --info {args.out}` for coverage")
+    return 0 if out["runs_done"] + out["runs_failed"] == out["runs_total"] else 1
+
+
+def _bench_datagen(args) -> int:
+    from .datagen.bench import bench_datagen
+
+    out = bench_datagen(_load(args), run_s=args.run_s)
+    lines = [f"datagen, the small sweep's {out['runs']} runs at {out['run_sim_s']:g} s each:"]
+    for w in out["workers"]:
+        lines.append(f"  {w['workers']} worker(s): {w['runs_per_hour']:.0f} runs/hour ({w['wall_s']:.1f} s)")
+    lines.append(f"  scaling 2 vs 1 workers: {out['scaling_2_vs_1']:.2f}x; {out['bytes_per_run'] / 1e6:.2f} MB per run")
+    _emit(args, out, "\n".join(lines))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="tailhook", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -240,24 +287,36 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--coupling", choices=("monolithic", "partitioned"), default="monolithic",
                    help="full-order coupling: the airframe inside the Newmark system (paper) or integrated by "
                    "the flight model with the ground loads through the seam")
+    d = sub.add_parser("datagen", help="training data: a sweep of full-order runs into an HDF5 dataset directory "
+                       "(resumable: the same command again continues where it stopped)")
+    d.add_argument("sweep", nargs="?", metavar="SWEEP", help="sweep TOML file, or a shipped sweep: small, train, heldout")
+    d.add_argument("--out", metavar="DIR", help="dataset directory (created; an existing one of the same sweep is resumed)")
+    d.add_argument("--workers", type=int, default=1, metavar="N", help="local worker processes (default 1)")
+    d.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing Dask cluster (tcp://host:port); its "
+                   "workers must see --out")
+    d.add_argument("--retry-failed", action="store_true", help="run the failed runs of an existing dataset again")
+    d.add_argument("--info", metavar="DIR", help="report on a dataset directory: counts, coverage, failures, size")
     b = sub.add_parser("bench", help="benchmarks: approach (real-time factor of the batch approach), "
-                       "fullorder (FEM step time against OpenSeesPy)")
-    b.add_argument("name", metavar="NAME", choices=("approach", "fullorder"), help="approach or fullorder")
+                       "fullorder (FEM step time against OpenSeesPy), datagen (runs per hour, 1 and 2 workers)")
+    b.add_argument("name", metavar="NAME", choices=("approach", "fullorder", "datagen"),
+                   help="approach, fullorder or datagen")
     b.add_argument("--repeats", type=int, default=5, metavar="N", help="timed repeats after a warm-up (default 5)")
-    for sp in (t, f, b):
+    b.add_argument("--run-s", type=float, default=0.3, metavar="S", help="datagen: simulated seconds per run (default 0.3)")
+    for sp in (t, f, d, b):
         _config_args(sp)
         sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     for sp in (t, f):
         sp.add_argument("--plots", metavar="DIR", help="write PNG time histories into DIR")
     t.set_defaults(run=cmd_trim)
     f.set_defaults(run=cmd_fly)
+    d.set_defaults(run=cmd_datagen)
     b.set_defaults(run=cmd_bench)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    for name in ("seeds", "repeats"):
+    for name in ("seeds", "repeats", "workers"):
         if getattr(args, name, None) is not None and getattr(args, name) < 1:
             print(f"tailhook: error: --{name} must be at least 1", file=sys.stderr)
             return 2
@@ -265,6 +324,9 @@ def main(argv: list[str] | None = None) -> int:
         return args.run(args)
     except ConfigError as exc:
         print(f"tailhook: configuration error: {exc}", file=sys.stderr)
+        return 2
+    except DatasetError as exc:
+        print(f"tailhook: dataset error: {exc}", file=sys.stderr)
         return 2
     except FEMConvergenceError as exc:
         print(f"\ntailhook: the full-order model failed: {exc}", file=sys.stderr)

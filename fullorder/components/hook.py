@@ -29,6 +29,7 @@ class HookParts:
     beam_parts: list        # "y_frame", "shank" or "point" for each beam
     hold_down: tuple        # torsion-spring indices
     centring: int
+    lug_joints: tuple       # the pivots' joint indices (hook to airframe)
 
 
 def youngs_modulus(shear_gpa: float, bulk_gpa: float) -> float:
@@ -86,14 +87,14 @@ def add_hook(b: ModelBuilder, body: int, hook: dict, geometry: dict, x_cg, r0) -
     th = [-2.0, 0.0, 0.1]
     m_hd = [0.5 * (-hd["preload_N_m"] - 2.0 * hd["stiffness_N_m_rad"]), -0.5 * hd["preload_N_m"],
             0.5 * (-hd["preload_N_m"] + 0.1 * hd["stop_stiffness_N_m_rad"])]
-    lugs, holds, parts = [], [], []
+    lugs, holds, parts, joints = [], [], [], []
     yoke = b.add_node(yoke_xyz, 6)
     b.add_rigid_body(yoke, sec["yoke_mass_kg"], np.eye(3) * sec["yoke_mass_kg"] * 0.01)
     for side in (-1.0, 1.0):
         lug = b.add_node(to_frame(pivot + side * g["lug_half_width_m"] * y_b), 6)
         _chain(b, lug, yoke, g["y_frame_elements"], material["y_frame"], yf, n, beams, end_node=True)
         parts += ["y_frame"] * g["y_frame_elements"]
-        b.add_joint(body, lug, kj, axis=y, axis_stiffness=kj)
+        joints.append(b.add_joint(body, lug, kj, axis=y, axis_stiffness=kj))
         holds.append(b.add_torsion_spring(body, lug, y, h, th, m_hd, damping=0.5 * hd["damping_N_m_s"]))
         lugs.append(lug)
     root = b.add_node(yoke_xyz, 6)
@@ -111,4 +112,4 @@ def add_hook(b: ModelBuilder, body: int, hook: dict, geometry: dict, x_cg, r0) -
                    _tube(sec["hook_outer_m"], sec["hook_outer_m"]), n, beams)
     parts += ["shank"] * g["shank_elements"] + ["point"]
     b.add_plane_contact(point, con["deck_stiffness_N_m"], damping=con["deck_damping_N_s_m2"], friction=con["deck_friction"], slip_velocity=0.05, onset=1e-3)
-    return HookParts(tuple(lugs), yoke, throat, point, beams, parts, tuple(holds), centring)
+    return HookParts(tuple(lugs), yoke, throat, point, beams, parts, tuple(holds), centring, tuple(joints))

@@ -266,7 +266,8 @@ HOOK = {
     "contact": {
         "deck_stiffness_N_m": _pos(), "deck_damping_N_s_m2": _pos(lo=0.0), "deck_friction": _pos(3.0, 0.0),
         "throat_radius_m": _pos(1.0), "cable_stiffness_N_m": _pos(), "cable_damping_N_s_m2": _pos(lo=0.0),
-        "cable_friction": _pos(3.0, 0.0), "joint_stiffness_N_m": _pos(),
+        "cable_friction": _pos(3.0, 0.0), "cable_slip_velocity_mps": _pos(10.0, 1e-4),
+        "joint_stiffness_N_m": _pos(),
     },
 }
 

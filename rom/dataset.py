@@ -1,0 +1,275 @@
+"""Training datasets: one HDF5 file per run, a JSON manifest, and an index file with one group per run.
+
+Layout of a dataset directory:
+- `runs/<run_id>.h5`: the run's group `/<run_id>` (conditions as attributes of `conditions`, the
+  arrays below, attributes schema, kind, sweep, code_version, model_hash, case_model_hash, summary,
+  parts, segments and a SHA-256 `checksum` over every array and attribute of the group);
+- `manifest.json`: the sweep, the model hash, and every run's status (done, failed with its error);
+- `dataset.h5`: `/runs/<run_id>` external links to each done run's group (open one file, see all).
+
+Arrays of a run (rows at the sample interval; columns named in each dataset's `columns` attribute):
+`t_s`; `airframe/state` (CG position, velocity [frame], attitude quaternion body -> frame, scalar
+first, body rates); `interface/<component>/...` (each component's interface kinematics and the
+wrench on the airframe, or the cable's pull on the throat); `diagnostics`; `energy`;
+`snapshots/<segment>/...` (full state u, v, a, node rotation vectors, element forces, and the
+model's x0, dof and mass) at the snapshot interval.
+
+Every write goes to a temporary name beside the target and is renamed into place once complete, so a
+killed writer leaves either the whole run or nothing.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import uuid
+from pathlib import Path
+
+import numpy as np
+
+DATASET_SCHEMA = "tailhook.dataset/1"
+MANIFEST_SCHEMA = "tailhook.manifest/1"
+COMPRESS_MIN_SIZE = 4096  # arrays at least this many elements are stored gzip-compressed
+
+
+class DatasetError(ValueError):
+    """A dataset file that cannot be used: names the file and what is wrong."""
+
+
+def _h5py():
+    import h5py
+    return h5py
+
+
+def _tmp_beside(path: Path) -> Path:
+    return path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+
+
+def _replace_atomic(tmp: Path, path: Path) -> None:
+    with open(tmp, "rb") as fh:
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+    fd = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def write_json_atomic(path: Path, data: dict) -> None:
+    tmp = _tmp_beside(path)
+    with open(tmp, "w") as fh:
+        json.dump(data, fh, indent=1, sort_keys=True)
+        fh.flush()
+    _replace_atomic(tmp, path)
+
+
+def _attr_text(value) -> str:
+    if isinstance(value, np.ndarray):
+        return f"{value.dtype}{value.shape}{value.tobytes().hex()}"
+    if isinstance(value, bytes):
+        return value.decode()
+    return repr(value.item() if isinstance(value, np.generic) else value)
+
+
+def group_checksum(group) -> str:
+    """SHA-256 over the group's arrays (name, dtype, shape, bytes) and attributes (but `checksum`),
+    in name order."""
+    h5py = _h5py()
+    h = hashlib.sha256()
+    names: list[str] = []
+    group.visit(names.append)
+    for name in ["", *sorted(names)]:
+        obj = group[name] if name else group
+        h.update(f"<{name}>".encode())
+        for key in sorted(obj.attrs):
+            if name == "" and key == "checksum":
+                continue
+            h.update(f"{key}={_attr_text(obj.attrs[key])};".encode())
+        if isinstance(obj, h5py.Dataset):
+            data = obj[()]
+            h.update(f"{data.dtype}{data.shape}".encode())
+            h.update(np.ascontiguousarray(data).tobytes())
+    return h.hexdigest()
+
+
+def write_run(path: Path, run_id: str, attrs: dict, conditions: dict, arrays: dict, links: dict) -> str:
+    """Write one run file atomically; returns its checksum. arrays: name -> array or (array,
+    column names); links: name -> name of an array it shows again (a hard link)."""
+    h5py = _h5py()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = _tmp_beside(path)
+    try:
+        with h5py.File(tmp, "w") as fh:
+            fh.attrs["schema"] = DATASET_SCHEMA
+            g = fh.create_group(run_id)
+            for key, value in attrs.items():
+                g.attrs[key] = value
+            g.attrs["schema"] = DATASET_SCHEMA
+            c = g.create_group("conditions")
+            for key, value in conditions.items():
+                c.attrs[key] = value
+            for name, value in arrays.items():
+                data, columns = value if isinstance(value, tuple) else (value, None)
+                data = np.asarray(data)
+                opts = {"compression": "gzip", "compression_opts": 4, "shuffle": True} if (
+                    data.size >= COMPRESS_MIN_SIZE) else {}
+                ds = g.create_dataset(name, data=data, **opts)
+                if columns is not None:
+                    ds.attrs["columns"] = list(columns)
+            for name, target in links.items():
+                g[name] = g[target]
+            checksum = group_checksum(g)
+            g.attrs["checksum"] = checksum
+        _replace_atomic(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return checksum
+
+
+def verify_run(path: Path, run_id: str | None = None) -> str:
+    """Check a run file's schema and checksum; returns the checksum. Raises DatasetError naming the
+    file and what is wrong."""
+    h5py = _h5py()
+    path = Path(path)
+    run_id = run_id or path.stem
+    if not path.is_file():
+        raise DatasetError(f"{path}: run file missing")
+    try:
+        with h5py.File(path, "r") as fh:
+            schema = fh.attrs.get("schema")
+            if schema != DATASET_SCHEMA:
+                raise DatasetError(f"{path}: schema {schema!r}, this version reads {DATASET_SCHEMA!r}")
+            if run_id not in fh:
+                raise DatasetError(f"{path}: no group /{run_id} (the file holds {sorted(fh)})")
+            g = fh[run_id]
+            stored = g.attrs.get("checksum")
+            if stored is None:
+                raise DatasetError(f"{path}: run {run_id} has no checksum (an incomplete write)")
+            actual = group_checksum(g)
+    except DatasetError:
+        raise
+    except (OSError, KeyError, ValueError, RuntimeError) as exc:
+        raise DatasetError(f"{path}: not a readable HDF5 run file (truncated or corrupt): {exc}") from None
+    if actual != stored:
+        raise DatasetError(f"{path}: checksum mismatch (stored {stored[:12]}..., contents give {actual[:12]}...): "
+                           "the file was changed or damaged after it was written")
+    return stored
+
+
+def read_run(path: Path, run_id: str | None = None) -> dict:
+    """A verified run as plain data: attrs, conditions, and every array (name -> ndarray; columns
+    under name + ':columns')."""
+    h5py = _h5py()
+    path = Path(path)
+    run_id = run_id or path.stem
+    verify_run(path, run_id)
+    out: dict = {"arrays": {}}
+    with h5py.File(path, "r") as fh:
+        g = fh[run_id]
+        out["attrs"] = {k: _plain(v) for k, v in g.attrs.items()}
+        out["conditions"] = {k: _plain(v) for k, v in g["conditions"].attrs.items()}
+
+        def take(name, obj):
+            if isinstance(obj, h5py.Dataset):
+                out["arrays"][name] = obj[()]
+                if "columns" in obj.attrs:
+                    out["arrays"][name + ":columns"] = [str(c) for c in obj.attrs["columns"]]
+        g.visititems(take)
+    for key in ("summary", "parts", "segments"):
+        if key in out["attrs"]:
+            out["attrs"][key] = json.loads(out["attrs"][key])
+    return out
+
+
+def _plain(v):
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, bytes):
+        return v.decode()
+    return v
+
+
+def manifest_path(out_dir: Path) -> Path:
+    return Path(out_dir) / "manifest.json"
+
+
+def load_manifest(out_dir: Path) -> dict | None:
+    path = manifest_path(out_dir)
+    if not path.exists():
+        return None
+    try:
+        data = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise DatasetError(f"{path}: not a valid manifest ({exc}); the run files are kept: move the manifest "
+                           "aside and run again to rebuild it from them") from None
+    if data.get("schema") != MANIFEST_SCHEMA:
+        raise DatasetError(f"{path}: manifest schema {data.get('schema')!r}, this version reads {MANIFEST_SCHEMA!r}")
+    return data
+
+
+def write_index(out_dir: Path, run_ids: list[str]) -> Path:
+    """dataset.h5: /runs/<run_id> external links to each run's group (atomic)."""
+    h5py = _h5py()
+    path = Path(out_dir) / "dataset.h5"
+    tmp = _tmp_beside(path)
+    with h5py.File(tmp, "w") as fh:
+        fh.attrs["schema"] = DATASET_SCHEMA
+        g = fh.create_group("runs")
+        for rid in sorted(run_ids):
+            g[rid] = h5py.ExternalLink(f"runs/{rid}.h5", f"/{rid}")
+    _replace_atomic(tmp, path)
+    return path
+
+
+def run_file(out_dir: Path, run_id: str) -> Path:
+    return Path(out_dir) / "runs" / f"{run_id}.h5"
+
+
+def dataset_bytes(out_dir: Path) -> int:
+    return sum(p.stat().st_size for p in Path(out_dir).rglob("*") if p.is_file())
+
+
+COVERAGE_BINS = 10
+
+
+def dataset_info(out_dir: Path) -> dict:
+    """Counts, coverage of each condition range (done runs, per kind), failures and size on disk."""
+    out_dir = Path(out_dir)
+    man = load_manifest(out_dir)
+    if man is None:
+        raise DatasetError(f"{out_dir}: no manifest.json here: not a dataset directory (make one with "
+                           "`tailhook datagen SWEEP --out DIR`)")
+    runs = man["runs"]
+    done = [r for r in runs.values() if r["status"] == "done"]
+    failed = [r for r in runs.values() if r["status"] == "failed"]
+    coverage: dict = {}
+    for kind, ranges in man["ranges"].items():
+        kd = [r for r in done if r["kind"] == kind]
+        cov = {}
+        for key, (lo, hi) in ranges.items():
+            vals = np.array([r["conditions"][key] for r in kd], dtype=float)
+            if vals.size == 0 or hi <= lo:
+                frac = 0.0 if vals.size == 0 else 1.0
+            else:
+                bins = np.clip(((vals - lo) / (hi - lo) * COVERAGE_BINS).astype(int), 0, COVERAGE_BINS - 1)
+                frac = np.unique(bins).size / COVERAGE_BINS
+            cov[key] = {"range": [lo, hi], "min": float(vals.min()) if vals.size else None,
+                        "max": float(vals.max()) if vals.size else None, "filled_fraction": float(frac)}
+        coverage[kind] = {"runs_done": len(kd), "conditions": cov}
+    return {
+        "dataset": str(out_dir),
+        "sweep": man["sweep"]["name"],
+        "model_hash": man["model_hash"],
+        "runs_total": len(runs),
+        "runs_done": len(done),
+        "runs_failed": len(failed),
+        "runs_pending": len(runs) - len(done) - len(failed),
+        "bytes": dataset_bytes(out_dir),
+        "coverage": coverage,
+        "failures": [{"run_id": r["run_id"], "error": r["error"]} for r in failed],
+        "wall_s_total": float(sum(r.get("wall_s") or 0.0 for r in done)),
+    }
