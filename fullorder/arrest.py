@@ -357,6 +357,7 @@ class ArrestRun:
         snap = (max(1, int(round(self.snapshot_interval_s / self.dt))) if self.snapshot_interval_s else 0)
         wall0 = time.perf_counter()
         wall_engaged = None
+        moved = False
         for k in range(n_max):
             if k % stride == 0:
                 self._log_row(log[rows])
@@ -391,10 +392,12 @@ class ArrestRun:
                     if body.position[0] > self.landing_length_m:
                         outcome = "bolter"
                         break
-                    if "wire" not in self.parts and math.hypot(body.velocity[0], body.velocity[1]) < a["stop_speed_mps"]:
-                        t_stop, outcome = float(self.st.t[0]), "stopped"  # a component run on a prescribed path
-                        break
-            elif math.hypot(body.velocity[0], body.velocity[1]) < a["stop_speed_mps"]:
+                    if "wire" not in self.parts:  # a component run on a prescribed path: until it stops
+                        moved = moved or body.velocity[0] >= a["stop_speed_mps"]
+                        if moved and body.velocity[0] < a["stop_speed_mps"]:
+                            t_stop, outcome = float(self.st.t[0]), "stopped"
+                            break
+            elif body.velocity[0] < a["stop_speed_mps"]:  # the run-out ends (the cable then pulls it back a little)
                 t_stop, outcome = float(self.st.t[0]), "stopped"
                 break
             if self.progress is not None and k % 500 == 0:

@@ -328,6 +328,10 @@ def main(argv: list[str] | None = None) -> int:
     except DatasetError as exc:
         print(f"tailhook: dataset error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("\ntailhook: interrupted" + (" (the same command continues the sweep)" if args.command == "datagen" else ""),
+              file=sys.stderr)
+        return 130
     except FEMConvergenceError as exc:
         print(f"\ntailhook: the full-order model failed: {exc}", file=sys.stderr)
         return 1

@@ -67,10 +67,25 @@ def write_json_atomic(path: Path, data: dict) -> None:
 
 def _attr_text(value) -> str:
     if isinstance(value, np.ndarray):
+        if value.dtype.kind in "OSU":  # strings: by value (an object array's bytes are pointers)
+            return repr([v.decode() if isinstance(v, bytes) else str(v) for v in value.ravel()])
         return f"{value.dtype}{value.shape}{value.tobytes().hex()}"
     if isinstance(value, bytes):
         return value.decode()
     return repr(value.item() if isinstance(value, np.generic) else value)
+
+
+def _names(group, prefix: str = "") -> list[str]:
+    """Every member's path under the group, each link name included (h5py's visit shows a
+    hard-linked object once)."""
+    h5py = _h5py()
+    out = []
+    for key in group:
+        obj = group[key]
+        out.append(prefix + key)
+        if isinstance(obj, h5py.Group):
+            out += _names(obj, prefix + key + "/")
+    return out
 
 
 def group_checksum(group) -> str:
@@ -78,9 +93,7 @@ def group_checksum(group) -> str:
     in name order."""
     h5py = _h5py()
     h = hashlib.sha256()
-    names: list[str] = []
-    group.visit(names.append)
-    for name in ["", *sorted(names)]:
+    for name in ["", *sorted(_names(group))]:
         obj = group[name] if name else group
         h.update(f"<{name}>".encode())
         for key in sorted(obj.attrs):
@@ -173,12 +186,12 @@ def read_run(path: Path, run_id: str | None = None) -> dict:
         out["attrs"] = {k: _plain(v) for k, v in g.attrs.items()}
         out["conditions"] = {k: _plain(v) for k, v in g["conditions"].attrs.items()}
 
-        def take(name, obj):
+        for name in _names(g):
+            obj = g[name]
             if isinstance(obj, h5py.Dataset):
                 out["arrays"][name] = obj[()]
                 if "columns" in obj.attrs:
                     out["arrays"][name + ":columns"] = [str(c) for c in obj.attrs["columns"]]
-        g.visititems(take)
     for key in ("summary", "parts", "segments"):
         if key in out["attrs"]:
             out["attrs"][key] = json.loads(out["attrs"][key])

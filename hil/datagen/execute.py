@@ -169,13 +169,20 @@ def run_sweep(sweep: Sweep, cfg: Config, out_dir: str | Path, workers: int = 1, 
 def _run_local(workers: int, cfg, todo, settings, out, meta, record) -> None:
     if workers < 1:
         raise ConfigError(f"--workers {workers}: give 1 or more")
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers)
+    try:
         pending = {pool.submit(execute_case, cfg, case, settings, out, meta): case for case in todo}
         while pending:
             finished, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in finished:
                 case = pending.pop(fut)
                 record(_entry_of(fut, case))
+    except BaseException:  # interrupted: stop the workers now; a run they were writing is discarded whole
+        for proc in list(getattr(pool, "_processes", {}).values()):
+            proc.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
 
 
 def _entry_of(fut, case: dict) -> dict:
