@@ -239,6 +239,11 @@ def cmd_datagen(args) -> int:
                 lines.append(f"    {key:28s} range {c['range'][0]:.4g}..{c['range'][1]:.4g}  runs {span:22s} "
                              f"{100 * c['filled_fraction']:.0f} % of the range's tenths")
         lines += [f"  failed {f['run_id']}: {f['error']}" for f in info["failures"]]
+        plots = _plots_dir(args.plots)
+        if plots:
+            from .plots import dataset_figures
+
+            info["plots"] = [str(p) for p in dataset_figures(Path(args.info), plots)]
         _emit(args, info, "\n".join(lines))
         return 0
     if args.sweep is None or args.out is None:
@@ -305,8 +310,8 @@ def build_parser() -> argparse.ArgumentParser:
     for sp in (t, f, d, b):
         _config_args(sp)
         sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    for sp in (t, f):
-        sp.add_argument("--plots", metavar="DIR", help="write PNG time histories into DIR")
+    for sp in (t, f, d):
+        sp.add_argument("--plots", metavar="DIR", help="write PNG figures into DIR (datagen: with --info)")
     t.set_defaults(run=cmd_trim)
     f.set_defaults(run=cmd_fly)
     d.set_defaults(run=cmd_datagen)

@@ -161,3 +161,59 @@ def trap_figures(trap_log: np.ndarray, t0: float, summary: dict, approach_log: n
         ax.text(0.01, 0.01, source, transform=ax.transAxes, fontsize=6, va="bottom")
         paths.append(_save(fig, out_dir / "trap_fig10.png"))
     return paths
+
+
+DATASET_SCATTER = ("mass_kg", "engaging_speed_mps", "sink_rate_mps", "off_centre_m")
+
+
+def dataset_figures(out_dir: Path, plots_dir: Path) -> list[Path]:
+    """A dataset at a glance: the landings' conditions against each other (done, failed) and every
+    landing's hook load and every component run's interface force against time."""
+    from rom.dataset import load_manifest, read_run, run_file
+
+    man = load_manifest(out_dir)
+    runs = list(man["runs"].values())
+    landings = [r for r in runs if r["kind"] == "landing"]
+    paths = []
+    if landings:
+        keys = DATASET_SCATTER
+        fig, axs = plt.subplots(len(keys) - 1, len(keys) - 1, figsize=(10, 9), squeeze=False)
+        for i in range(1, len(keys)):
+            for j in range(len(keys) - 1):
+                ax = axs[i - 1, j]
+                if j >= i:
+                    ax.axis("off")
+                    continue
+                for status, colour in (("done", "tab:blue"), ("failed", "tab:red"), ("pending", "0.7")):
+                    sel = [r for r in landings if r["status"] == status]
+                    if sel:
+                        ax.scatter([r["conditions"][keys[j]] for r in sel], [r["conditions"][keys[i]] for r in sel],
+                                   s=14, c=colour, label=status)
+                ax.set_xlim(*man["ranges"]["landing"][keys[j]])
+                ax.set_ylim(*man["ranges"]["landing"][keys[i]])
+                if i == len(keys) - 1:
+                    ax.set_xlabel(keys[j])
+                if j == 0:
+                    ax.set_ylabel(keys[i])
+                ax.grid(alpha=0.3)
+        axs[0, 0].legend(fontsize=8)
+        fig.suptitle(f"sweep {man['sweep']['name']}: landing conditions")
+        paths.append(_save(fig, plots_dir / "dataset_conditions.png"))
+    done = [r for r in runs if r["status"] == "done"]
+    if done:
+        fig, axs = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+        for r in done:
+            a = read_run(run_file(out_dir, r["run_id"]))["arrays"]
+            t = a["t_s"]
+            if r["kind"] == "landing":
+                axs[0].plot(t, a["diagnostics"][:, a["diagnostics:columns"].index("hook_load_N")] / 1e3, lw=0.8)
+            for name in ("interface/nose/wrench", "interface/main_left/wrench", "interface/hook/wrench"):
+                if r["kind"] != "landing" and name in a:
+                    axs[1].plot(t, -a[name][:, 2] / 1e3, lw=0.8, label=f"{r['run_id']}")
+        axs[0].set_ylabel("landings: hook load [kN]")
+        axs[1].set_ylabel("component runs: upward force\non the airframe [kN]")
+        axs[1].set_xlabel("time from the start of the run [s]")
+        for ax in axs:
+            ax.grid(alpha=0.3)
+        paths.append(_save(fig, plots_dir / "dataset_histories.png"))
+    return paths

@@ -169,6 +169,13 @@ def test_the_cli_refuses_a_bad_sweep_and_a_missing_one(tmp_path, capsys):
     assert "no manifest.json" in capsys.readouterr().err
 
 
+def test_a_wire_the_carrier_does_not_have_is_refused_before_running(tmp_path):
+    path = tmp_path / "five.toml"
+    path.write_text(_sweep_text(**{"wire = [1, 4]\nweight_setting": "wire = [5, 5]\nweight_setting"}))
+    with pytest.raises(ConfigError, match="landing-0000: wire 5, but the arresting gear has wires 1 to 4"):
+        run_sweep(load_sweep(str(path)), load_config(), tmp_path / "d", progress=False)
+
+
 def test_a_dataset_of_another_sweep_is_not_mixed(small_local, tmp_path):
     out = tmp_path / "other"
     shutil.copytree(small_local[0], out)
@@ -178,10 +185,12 @@ def test_a_dataset_of_another_sweep_is_not_mixed(small_local, tmp_path):
         run_sweep(load_sweep(str(path)), load_config(), out, progress=False)
 
 
-def test_info_reports_counts_coverage_and_size(small_local, capsys):
+def test_info_reports_counts_coverage_and_size(small_local, capsys, tmp_path):
     out = small_local[0]
-    assert main(["datagen", "--info", str(out), "--json"]) == 0
+    assert main(["datagen", "--info", str(out), "--json", "--plots", str(tmp_path)]) == 0
     info = json.loads(capsys.readouterr().out)
+    assert {Path(p).name for p in info["plots"]} == {"dataset_conditions.png", "dataset_histories.png"}
+    assert all(Path(p).stat().st_size > 10_000 for p in info["plots"])
     assert (info["runs_total"], info["runs_done"], info["runs_failed"]) == (7, 7, 0)
     assert info["bytes"] > 100_000
     cov = info["coverage"]["landing"]["conditions"]["mass_kg"]

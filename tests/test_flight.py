@@ -82,3 +82,23 @@ def test_environment_seed_makes_runs_reproducible():
     c = run_approach(CFG.with_value("environment", "seed", 6)).log
     assert np.array_equal(a, b)
     assert not np.array_equal(a[: min(len(a), len(c))], c[: min(len(a), len(c))])
+
+
+def test_trim_is_found_where_a_table_kink_stalls_the_first_start():
+    """13.8 t at 69.5 m/s, alpha 11.5 deg, 2.5 deg descent: fsolve stalls from the first start (a
+    datagen landing case); the other starts find the trim, and it is a trim."""
+    cfg = load_config()
+    ratio = 13809.171287905414 / cfg.aircraft["mass"]["mass_kg"]
+    for key in ("mass_kg", "ixx_kg_m2", "iyy_kg_m2", "izz_kg_m2"):
+        cfg = cfg.with_value("aircraft", f"mass.{key}", cfg.aircraft["mass"][key] * ratio)
+    af = build_airframe(cfg)
+    alpha, gamma = math.radians(11.5), math.radians(-2.5)
+    cmd = solve_level_trim(af, 69.52129134852787, alpha, gamma)
+    x = np.zeros(N_STATE)
+    x[VEL], x[VEL + 2] = 69.52129134852787 * math.cos(alpha), 69.52129134852787 * math.sin(alpha)
+    x[QUAT:QUAT + 4] = euler_to_quat_py(0.0, alpha + gamma, 0.0)
+    out = np.zeros(N_STATE)
+    surfaces = np.array([cmd[0], 0.0, 0.0, cmd[3]])
+    airframe_derivative(0.0, x, (af, surfaces, cmd[CMD_THROTTLE] * af.thrust_mil, np.zeros(3), np.zeros(6),
+                                 np.zeros((3, 3)), np.zeros(6), np.zeros(6)), out)
+    assert abs(out[VEL]) < 1e-6 and abs(out[VEL + 2]) < 1e-6 and abs(out[11]) < 1e-6

@@ -24,9 +24,8 @@ import time
 import numpy as np
 
 from fullorder.arrest import CHANNELS, COL, GEAR_NAMES, ArrestRun
-from fullorder.solver import FEMConvergenceError
 
-from ..config import Config
+from ..config import Config, ConfigError
 from ..environment.deck_motion import build_deck_motion, stationary_start
 from ..scenario.arrest import FlightModelLoads, arrest_setup, handover_at_threshold
 from ..airframe.model import build_airframe, hook_point_body
@@ -84,9 +83,6 @@ def landing_config(cfg: Config, cond: dict, touchdown_lead_m: float) -> Config:
     a = cfg.scenario["arrest"]
     wires = cfg.carrier["wires"]["distance_from_ramp_m"]
     k = int(cond["wire"]) - 1
-    if not 0 <= k < cfg.arresting_gear["wires"]["count"]:
-        raise ValueError(f"wire {cond['wire']} does not exist: the arresting gear has wires 1 to "
-                         f"{cfg.arresting_gear['wires']['count']}")
     x_start = wires[k] - touchdown_lead_m - cond["engaging_speed_mps"] * a["hook_height_m"] / max(sink, 0.5)
     values = {"engaging_speed_mps": cond["engaging_speed_mps"], "sink_rate_mps": max(sink, 0.5),
               "pitch_deg": cond["pitch_deg"] - math.degrees(pitch_deck), "roll_deg": cond["roll_deg"] - math.degrees(roll_deck),
@@ -123,6 +119,16 @@ def _run_component(cfg: Config, kind: str, cond: dict, settings: dict):
     return cfg, run
 
 
+def check_cases(cfg: Config, cases) -> None:
+    """Refuse, before anything runs, cases the configuration cannot hold (a wire it does not have)."""
+    count = cfg.arresting_gear["wires"]["count"]
+    for case in cases:
+        wire = case["conditions"].get("wire", 1)
+        if not 1 <= wire <= count:
+            raise ConfigError(f"sweep case {case['run_id']}: wire {wire}, but the arresting gear has wires 1 to "
+                              f"{count}; narrow the sweep's wire range")
+
+
 def run_case(cfg: Config, case: dict, settings: dict) -> dict:
     """Run one case (kind, conditions) of a sweep; settings: time_limit_s, sample_interval_s,
     snapshot_interval_s, touchdown_lead_m. Returns {"status": "done", "record": ...} or
@@ -134,7 +140,7 @@ def run_case(cfg: Config, case: dict, settings: dict) -> dict:
     try:
         cfg, run = _run_landing(cfg, cond, settings) if kind == "landing" else _run_component(cfg, kind, cond, settings)
         result = run.run()
-    except (FEMConvergenceError, ValueError, FloatingPointError) as exc:
+    except (RuntimeError, ValueError) as exc:  # FEMConvergenceError, no trim, a model the builders refuse
         return {"status": "failed", "error": f"{type(exc).__name__}: {exc}", "wall_s": time.perf_counter() - t0}
     return {"status": "done", "record": _record(result, run, cfg), "wall_s": time.perf_counter() - t0}
 

@@ -24,7 +24,7 @@ from rom.dataset import (MANIFEST_SCHEMA, DatasetError, load_manifest, manifest_
                          write_index, write_json_atomic, write_run)
 
 from ..config import Config, ConfigError
-from .cases import run_case
+from .cases import check_cases, run_case
 from .sweep import Sweep
 
 _SOURCE_DIRS = ("fullorder", "hil", "rom")
@@ -126,6 +126,7 @@ def run_sweep(sweep: Sweep, cfg: Config, out_dir: str | Path, workers: int = 1, 
               retry_failed: bool = False, progress: bool = True, say=None) -> dict:
     """Run every case of the sweep not yet in out_dir; returns the final manifest."""
     say = say or (lambda msg: print(msg, file=sys.stderr))
+    check_cases(cfg, sweep.cases)
     out = Path(out_dir)
     (out / "runs").mkdir(parents=True, exist_ok=True)
     model_hash, code = cfg.digest(), code_version()

@@ -29,6 +29,9 @@ class Sim(NamedTuple):
     law_state: LawState
 
 
+TRIM_STARTS = ([0.0, 0.1, 0.3], [-0.05, 0.2, 0.5], [0.05, 0.0, 0.2], [-0.1, 0.3, 0.8])  # elevator, flap [rad], throttle
+
+
 def solve_level_trim(af: AirframeModel, airspeed: float, alpha: float, gamma: float = 0.0) -> np.ndarray:
     """Commands (N_CMD) for steady, wings-level flight in still air at airspeed, alpha and flight-path
     angle gamma (rad, negative descending): elevator, flap and throttle such that the body
@@ -44,8 +47,12 @@ def solve_level_trim(af: AirframeModel, airspeed: float, alpha: float, gamma: fl
         airframe_derivative(0.0, x, params, out)
         return [out[VEL] / 9.81, out[VEL + 2] / 9.81, out[10 + 1]]
 
-    sol, info, ok, msg = scipy.optimize.fsolve(residual, [0.0, 0.1, 0.3], full_output=True, xtol=1e-12)
-    if ok != 1 or max(abs(np.array(residual(sol)))) > 1e-8:
+    # The aero tables are piecewise linear: from a start near a kink fsolve can stall, so try a few.
+    for start in TRIM_STARTS:
+        sol, info, ok, msg = scipy.optimize.fsolve(residual, start, full_output=True, xtol=1e-12)
+        if ok == 1 and max(abs(np.array(residual(sol)))) <= 1e-8:
+            break
+    else:
         raise RuntimeError(f"no trim at {airspeed:.1f} m/s, alpha {math.degrees(alpha):.2f} deg, "
                            f"gamma {math.degrees(gamma):.2f} deg: {msg}")
     cmd = np.zeros(N_CMD)
