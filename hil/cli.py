@@ -239,6 +239,8 @@ def cmd_datagen(args) -> int:
                 lines.append(f"    {key:28s} range {c['range'][0]:.4g}..{c['range'][1]:.4g}  runs {span:22s} "
                              f"{100 * c['filled_fraction']:.0f} % of the range's tenths")
         lines += [f"  failed {f['run_id']}: {f['error']}" for f in info["failures"]]
+        lines += [f"  suspect {r['run_id']}: energy balance off by {r['energy_balance_error']:.3g} of the kinetic energy"
+                  for r in info["suspect"]]
         plots = _plots_dir(args.plots)
         if plots:
             from .plots import dataset_figures

@@ -247,10 +247,12 @@ def dataset_bytes(out_dir: Path) -> int:
 
 
 COVERAGE_BINS = 10
+SUSPECT_ENERGY_ERROR = 0.01  # a run whose energy balance is off by more than this (of the kinetic energy)
 
 
 def dataset_info(out_dir: Path) -> dict:
-    """Counts, coverage of each condition range (done runs, per kind), failures and size on disk."""
+    """Counts, coverage of each condition range (done runs, per kind), failures, runs whose energy
+    balance is off (`suspect`: the full-order solution went wrong somewhere) and size on disk."""
     out_dir = Path(out_dir)
     man = load_manifest(out_dir)
     if man is None:
@@ -284,5 +286,7 @@ def dataset_info(out_dir: Path) -> dict:
         "bytes": dataset_bytes(out_dir),
         "coverage": coverage,
         "failures": [{"run_id": r["run_id"], "error": r["error"]} for r in failed],
+        "suspect": [{"run_id": r["run_id"], "energy_balance_error": r["energy_balance_error"]} for r in done
+                    if abs(r.get("energy_balance_error") or 0.0) > SUSPECT_ENERGY_ERROR],
         "wall_s_total": float(sum(r.get("wall_s") or 0.0 for r in done)),
     }

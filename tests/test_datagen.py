@@ -192,7 +192,7 @@ def test_info_reports_counts_coverage_and_size(small_local, capsys, tmp_path):
     assert {Path(p).name for p in info["plots"]} == {"dataset_conditions.png", "dataset_histories.png"}
     assert all(Path(p).stat().st_size > 10_000 for p in info["plots"])
     assert (info["runs_total"], info["runs_done"], info["runs_failed"]) == (7, 7, 0)
-    assert info["bytes"] > 100_000
+    assert info["bytes"] > 100_000 and info["suspect"] == []
     cov = info["coverage"]["landing"]["conditions"]["mass_kg"]
     assert cov["range"] == [10000.0, 20000.0] and 10000.0 <= cov["min"] <= cov["max"] <= 20000.0
     assert cov["filled_fraction"] == pytest.approx(0.3)  # 3 Latin-hypercube points in 3 different tenths

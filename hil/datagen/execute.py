@@ -63,6 +63,7 @@ def execute_case(cfg: Config, case: dict, settings: dict, out_dir: str, meta: di
         entry["checksum"] = write_run(run_file(Path(out_dir), case["run_id"]), case["run_id"], attrs,
                                       case["conditions"], rec["arrays"], rec["links"])
         entry["outcome"] = rec["summary"]["outcome"]
+        entry["energy_balance_error"] = rec["summary"]["energy_balance_error"]
     return entry
 
 
