@@ -437,8 +437,8 @@ class ArrestRun:
         out[COL["hook_fx_N"]:COL["hook_fx_N"] + 3] = hook_f
         if bt.wire is not None:
             xt = self._node_position(bt.hook.throat)
-            out[COL["cable_left_N"]] = st.beam_force[self._pendant_beam(xt[1] - 3.5), 0]
-            out[COL["cable_right_N"]] = st.beam_force[self._pendant_beam(xt[1] + 3.5), 0]
+            out[COL["cable_left_N"]] = st.bar_force[self._pendant_bar(xt[1] - 3.5)]
+            out[COL["cable_right_N"]] = st.bar_force[self._pendant_bar(xt[1] + 3.5)]
             out[COL["purchase_left_N"]], out[COL["purchase_right_N"]] = st.sheave_force[list(bt.wire.sheave_cables)]
             out[COL["payout_m"]] = -st.u[m.dof[bt.wire.crosshead, 0]]
         if bt.hook is not None:
@@ -467,13 +467,11 @@ class ArrestRun:
         out[COL["wire"]] = bt.wire_index + 1
         out[COL["engaged"]] = float(bt.group >= 0 and st.segment_capture_t[bt.group] >= 0.0)
 
-    def _pendant_beam(self, y: float) -> int:
-        """Index of the pendant beam spanning lateral position y (clamped to the pendant)."""
+    def _pendant_bar(self, y: float) -> int:
+        """Index of the pendant bar spanning lateral position y (clamped to the pendant)."""
         m, w = self.built.model, self.built.wire
         ys = m.x0[w.pendant, 1]
-        k = int(np.clip(np.searchsorted(ys, y) - 1, 0, len(ys) - 2))
-        first = int(np.flatnonzero((m.beams.nodes[:, 0] == w.pendant[0]))[0])
-        return first + k
+        return w.pendant_bars[int(np.clip(np.searchsorted(ys, y) - 1, 0, len(ys) - 2))]
 
     def _summary(self, log, t_engage, x_engage, v_engage, t_stop, outcome, wall) -> dict:
         out = arrest_summary(log, t_engage, x_engage, v_engage, t_stop, outcome, wall, self.built.model.n_dof)

@@ -1,8 +1,10 @@
 """MK7-like arresting gear for one wire, in the landing-area frame (x along the landing axis, y to
 starboard, z down, origin on the deck at the ramp).
 
-- Deck pendant: 6-dof beams between the two terminals, fine elements around the expected
-  engagement point, resting on its wire supports (stand-off contact with the deck).
+- Deck pendant: a string of tension-only bars between the two terminals (a wire rope's bending length
+  sqrt(EI/T) is centimetres under load, and a rope's soft torsion on beams twists without bound as it
+  slides through the throat), fine elements around the expected engagement point, resting on its
+  wire supports (stand-off contact with the deck).
 - Purchase cables: from each terminal over its deck sheave (sheave_cable element) onto an unfolded
   below-deck line of tension-only bars; in series a deck-sheave damper, then, at the dead end, an
   anchor damper into the engine's crosshead. Both cables pull the one crosshead node, whose
@@ -45,6 +47,7 @@ BREAKAWAY_M = 0.005  # payout over which the crosshead leaves its battery stop
 class ArrestingGearParts:
     """Node and element indices of one wire's gear in the builder."""
     pendant: list           # pendant node indices, port to starboard
+    pendant_bars: list      # the bars between them, port to starboard
     fine: list              # the pendant nodes of the fine zone (hook contact candidates)
     crosshead: int          # payout node
     sheave_cables: tuple    # (port, starboard) sheave-cable element indices
@@ -126,23 +129,14 @@ def add_arresting_gear(b: ModelBuilder, gear: dict, x_wire_m: float, y_fine_m: f
     p, pc, e = gear["pendant"], gear["purchase_cable"], gear["engine"]
     l0 = 0.5 * p["sheave_span_m"]
     z = -p["height_m"]
-    # Pendant: a rope as a beam with the rope's axial, bending and torsion stiffness on a nominal section.
-    r = 0.5 * p["diameter_m"]
-    area = math.pi * r * r
-    youngs = p["axial_stiffness_N"] / area
-    i2 = p["bending_stiffness_N_m2"] / youngs
-    torsion = 2.0 * i2
-    shear = p["torsion_stiffness_N_m2"] / torsion
+    # Pendant: a wire rope as a string of tension-only bars with its hysteresis as axial damping; its
+    # bending length sqrt(EI/T) is centimetres under load, so bending and torsion are left out.
     ys = _pendant_stations(gear, y_fine_m)
-    nodes = [b.add_node((x_wire_m, y, z), 6) for y in ys]
+    nodes = [b.add_node((x_wire_m, y, z), 3) for y in ys]
     for k in (0, len(nodes) - 1):
         b.add_mass(nodes[k], p["terminal_mass_kg"])
-    for i, j in zip(nodes[:-1], nodes[1:]):
-        b.add_beam(i, j, youngs, shear, area, i2, i2, torsion, r, r, axis2=(1.0, 0.0, 0.0),
-                   mass_per_length=p["linear_density_kg_m"], rotary_per_length=p["linear_density_kg_m"] * r * r / 2,
-                   exact_tangent=False)
-        # The rope's hysteresis: an axial dashpot alongside each beam (a bar of negligible stiffness).
-        b.add_bar(i, j, 1.0, damping=p["axial_damping_N_s"])
+    pendant_bars = [b.add_bar(i, j, p["axial_stiffness_N"], p["linear_density_kg_m"], damping=p["axial_damping_N_s"],
+                              tension_only=True) for i, j in zip(nodes[:-1], nodes[1:])]
     weight = p["linear_density_kg_m"] * GRAVITY_MPS2
     for k, n in enumerate(nodes):
         b.add_plane_contact(n, p["support_stiffness_N_m"], damping=0.0, friction=p["support_friction"],
@@ -198,7 +192,7 @@ def add_arresting_gear(b: ModelBuilder, gear: dict, x_wire_m: float, y_fine_m: f
     anchor = np.array([crosshead_x + 10.0, 0.0, BELOW_DECK_M])
     engine = b.add_spring(crosshead, None, grid, force, damping=c0, exponent=2.0, anchor=anchor,
                           damping_shape=c / c0)
-    return ArrestingGearParts(nodes, fine, crosshead, tuple(cables), engine, x_wire_m)
+    return ArrestingGearParts(nodes, pendant_bars, fine, crosshead, tuple(cables), engine, x_wire_m)
 
 
 def _design_payout(gear: dict) -> float:

@@ -202,7 +202,7 @@ ARRESTING_GEAR = {
     "schema": F("str", choices=("tailhook.arresting_gear/1",)),
     "pendant": {
         "sheave_span_m": _pos(200.0, 1.0), "terminal_gap_m": _pos(20.0, 0.01), "diameter_m": _pos(0.5),
-        "axial_stiffness_N": _pos(), "bending_stiffness_N_m2": _pos(), "torsion_stiffness_N_m2": _pos(),
+        "axial_stiffness_N": _pos(),
         "linear_density_kg_m": _pos(1000.0), "terminal_mass_kg": _pos(1.0e4, 0.0), "height_m": _pos(1.0),
         "support_stiffness_N_m": _pos(), "support_friction": _pos(2.0, 0.0), "fine_element_m": _pos(10.0, 0.01),
         "fine_half_width_m": _pos(50.0, 0.1), "coarse_element_m": _pos(20.0, 0.01), "axial_damping_N_s": _pos(lo=0.0),
