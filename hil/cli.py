@@ -86,7 +86,7 @@ def _approach_text(s: dict) -> str:
         f"engagement threshold at t = {s['t_threshold_s']:.2f} s: hook {s['hook_to_ramp_m']:.3f} m above the deck, "
         f"{s['threshold_x_from_ramp_m']:.1f} m past the ramp, {s['threshold_lateral_m']:+.2f} m off the centreline;\n"
         f"  hook cleared the ramp by {s['ramp_clearance_m']:.2f} m\n"
-        f"  {s['sim_s']:.2f} s simulated in {s['wall_s']:.2f} s")
+        f"  {s['sim_s']:.2f} s simulated in {s.get('approach_wall_s', s['wall_s']):.2f} s")
 
 
 def _trap_text(s: dict) -> str:
