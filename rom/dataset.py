@@ -26,6 +26,7 @@ import os
 import uuid
 from pathlib import Path
 
+import h5py
 import numpy as np
 
 DATASET_SCHEMA = "tailhook.dataset/1"
@@ -35,11 +36,6 @@ COMPRESS_MIN_SIZE = 4096  # arrays at least this many elements are stored gzip-c
 
 class DatasetError(ValueError):
     """A dataset file that cannot be used: names the file and what is wrong."""
-
-
-def _h5py():
-    import h5py
-    return h5py
 
 
 def _tmp_beside(path: Path) -> Path:
@@ -78,7 +74,6 @@ def _attr_text(value) -> str:
 def _names(group, prefix: str = "") -> list[str]:
     """Every member's path under the group, each link name included (h5py's visit shows a
     hard-linked object once)."""
-    h5py = _h5py()
     out = []
     for key in group:
         obj = group[key]
@@ -91,7 +86,6 @@ def _names(group, prefix: str = "") -> list[str]:
 def group_checksum(group) -> str:
     """SHA-256 over the group's arrays (name, dtype, shape, bytes) and attributes (but `checksum`),
     in name order."""
-    h5py = _h5py()
     h = hashlib.sha256()
     for name in ["", *sorted(_names(group))]:
         obj = group[name] if name else group
@@ -110,7 +104,6 @@ def group_checksum(group) -> str:
 def write_run(path: Path, run_id: str, attrs: dict, conditions: dict, arrays: dict, links: dict) -> str:
     """Write one run file atomically; returns its checksum. arrays: name -> array or (array,
     column names); links: name -> name of an array it shows again (a hard link)."""
-    h5py = _h5py()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = _tmp_beside(path)
@@ -146,7 +139,6 @@ def write_run(path: Path, run_id: str, attrs: dict, conditions: dict, arrays: di
 def verify_run(path: Path, run_id: str | None = None) -> str:
     """Check a run file's schema and checksum; returns the checksum. Raises DatasetError naming the
     file and what is wrong."""
-    h5py = _h5py()
     path = Path(path)
     run_id = run_id or path.stem
     if not path.is_file():
@@ -176,7 +168,6 @@ def verify_run(path: Path, run_id: str | None = None) -> str:
 def read_run(path: Path, run_id: str | None = None) -> dict:
     """A verified run as plain data: attrs, conditions, and every array (name -> ndarray; columns
     under name + ':columns')."""
-    h5py = _h5py()
     path = Path(path)
     run_id = run_id or path.stem
     verify_run(path, run_id)
@@ -226,7 +217,6 @@ def load_manifest(out_dir: Path) -> dict | None:
 
 def write_index(out_dir: Path, run_ids: list[str]) -> Path:
     """dataset.h5: /runs/<run_id> external links to each run's group (atomic)."""
-    h5py = _h5py()
     path = Path(out_dir) / "dataset.h5"
     tmp = _tmp_beside(path)
     with h5py.File(tmp, "w") as fh:

@@ -10,15 +10,14 @@ filesystem).
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
-
-import hashlib
-import json
 
 from rom.dataset import (MANIFEST_SCHEMA, DatasetError, load_manifest, manifest_path, run_file, verify_run,
                          write_index, write_json_atomic, write_run)
