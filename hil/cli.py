@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 from fullorder.solver import FEMConvergenceError
+from rom.artifact import ArtifactError
 from rom.dataset import DatasetError
 
 from .config import SECTIONS, Config, ConfigError, load_config
@@ -96,30 +97,47 @@ def _trap_text(s: dict) -> str:
             f"{s['stopping_distance_m']:.1f} m" if s["t_stop_s"] is not None else
             f"NOT stopped within the time limit ({s['stopping_distance_m']:.1f} m travelled)")
     lo, hi = s["vertical_accel_range_mps2"]
+    rom = s.get("rom")
+    model = (f"{rom['kind']} ROM {rom['artifact']}" if rom else f"{s['coupling']} full-order model, {s['dofs']} dofs")
+    energy = ("" if s["energy_balance_error"] is None else
+              f"; energy balance error {100 * s['energy_balance_error']:.3f} %")
+    env = ""
+    if rom:
+        out = {c: e for c, e in s["envelope"].items() if isinstance(e, dict) and e["frames_outside"]}
+        env = "\n  envelope: " + ("inside the training range throughout" if not out and not rom["conditions_outside"] else
+                                "; ".join([f"{c}: {e['frames_outside']} frames outside, first {e['first_feature']} at "
+                                           f"t = {e['first_t_s']:.3f} s" for c, e in out.items()]
+                                          + rom["conditions_outside"]))
+        if not rom["model_hash_match"]:
+            env += "\n  WARNING: the ROM was trained on another full-order model configuration"
     return (
-        f"trap ({s['coupling']} full-order model, {s['dofs']} dofs): wire {s['wire']} engaged at t = "
+        f"trap ({model}): wire {s['wire']} engaged at t = "
         f"{s['t_engage_s']:.3f} s at {s['engaging_speed_mps']:.1f} m/s; {stop}\n"
         f"  peak hook load {s['peak_hook_load_kN']:.0f} kN ({s['peak_hook_load_10hz_kN']:.0f} kN at 10 Hz), peak deceleration {s['peak_decel_mps2']:.1f} m/s^2 "
         f"(vertical {lo:+.1f}..{hi:+.1f} m/s^2), max hook stress {s['max_hook_stress_MPa']:.0f} MPa\n"
         f"  tire peaks: main left {s['peak_mlg_left_kN']:.0f} kN, main right {s['peak_mlg_right_kN']:.0f} kN, "
-        f"nose {s['peak_nlg_kN']:.0f} kN; energy balance error {100 * s['energy_balance_error']:.3f} %\n"
-        f"  full-order arrest (engagement to stop): {s['wall_s']:.1f} s wall time")
+        f"nose {s['peak_nlg_kN']:.0f} kN{energy}\n"
+        f"  {'ROM trap (threshold to stop)' if rom else 'full-order arrest (engagement to stop)'}: {s['wall_s']:.2f} s "
+        f"wall time{env}")
 
 
 def _trap_progress(t: float, limit: float) -> None:
-    print(f"\rfull-order trap: t = {t:.2f} s (limit {limit:.1f} s)", end="", file=sys.stderr, flush=True)
+    print(f"\rtrap: t = {t:.2f} s (limit {limit:.1f} s)", end="", file=sys.stderr, flush=True)
 
 
 def cmd_fly(args) -> int:
     from .scenario.runs import run_approach
 
     cfg = _load(args)
-    if args.scenario == "arrest" and args.backend != "fullorder":
-        raise ConfigError("--scenario arrest needs --backend fullorder (the airborne phases end at the threshold)")
+    if args.scenario == "arrest" and args.backend == "none":
+        raise ConfigError("--scenario arrest needs a ground backend (rom or fullorder): the airborne phases end at "
+                          "the threshold")
+    if args.rom is not None and args.backend != "rom":
+        raise ConfigError(f"--rom is for --backend rom (this run's backend is {args.backend})")
     if args.seeds:
         return _fly_seeds(args, cfg)
-    if args.backend == "fullorder":
-        return _fly_fullorder(args, cfg)
+    if args.backend in ("fullorder", "rom"):
+        return _fly_trap(args, cfg)
     res = run_approach(cfg)
     s = res.summary
     plots = _plots_dir(args.plots)
@@ -131,11 +149,16 @@ def cmd_fly(args) -> int:
     return 0 if s["outcome"] in ("threshold", "bolter") else 1
 
 
-def _fly_fullorder(args, cfg: Config) -> int:
+def _fly_trap(args, cfg: Config) -> int:
     from .scenario.runs import run_arrest
 
+    rom = None
+    if args.backend == "rom":
+        from .roms import load_rom
+
+        rom = load_rom(args.rom, cfg)
     s, approach, trap, handover = run_arrest(cfg, args.scenario, args.coupling == "partitioned",
-                                             progress=None if args.json else _trap_progress)
+                                             progress=None if args.json else _trap_progress, rom=rom)
     if not args.json:
         print(file=sys.stderr)
     plots = _plots_dir(args.plots)
@@ -205,6 +228,8 @@ def cmd_bench(args) -> int:
         return _bench_fullorder(args)
     if args.name == "datagen":
         return _bench_datagen(args)
+    if args.name == "rom":
+        return _bench_rom(args)
     cfg = _load(args)
     run_approach(cfg)  # compile and warm up
     rtf, step_us = [], []
@@ -278,6 +303,80 @@ def _bench_datagen(args) -> int:
     return 0
 
 
+def cmd_train(args) -> int:
+    from .training import DEFAULT_EPOCHS, DEFAULT_SEED, train_artifact
+
+    say = (lambda m: None) if args.json else (lambda m: print(m, file=sys.stderr))
+
+    def progress(rom: str, epoch: int, epochs: int, loss: float) -> None:
+        if not args.json:
+            print(f"\r{rom}: epoch {epoch}/{epochs}, loss {loss:.4g}", end="\n" if epoch == epochs else "",
+                  file=sys.stderr, flush=True)
+
+    t0 = time.perf_counter()
+    meta = train_artifact(_load(args), args.data, args.kind, args.out, heldout=args.heldout,
+                          epochs=args.epochs or DEFAULT_EPOCHS, seed=DEFAULT_SEED if args.train_seed is None else args.train_seed,
+                          fullorder_cases=args.fullorder_cases, workers=args.workers, say=say, progress=progress)
+    out = {"artifact": args.out, "kind": args.kind, "wall_s": time.perf_counter() - t0,
+           "training": meta["training"], "validation": meta["validation"]}
+    lines = [f"{args.kind} ROMs written to {args.out} in {out['wall_s']:.0f} s"]
+    for rom, rec in meta["training"].items():
+        lines.append(f"  {rom}: {rec['parameters']} parameters (latent {rec['hidden']}, head {rec['width']}), "
+                     f"{rec['sequences']} runs, final loss {rec['final_loss']:.4g}")
+    if meta["validation"]:
+        lines.append(_validation_text(meta["validation"]))
+    _emit(args, out, "\n".join(lines))
+    return 0
+
+
+def _validation_text(rep: dict) -> str:
+    def pct(v):
+        return "-" if v is None else f"{100 * v:.2f} %"
+
+    w, m = rep["worst"], rep["median"]
+    rows = [f"validation on {rep['dataset']} ({len(rep['cases'])} cases; worst / median):"]
+    for key, label in (("peak_hook_load_err", "peak hook load"), ("peak_hook_load_10hz_err", "peak hook load, 10 Hz"),
+                       ("stopping_distance_err", "stopping distance"), ("hook_load_nrmse", "hook-load NRMSE"),
+                       ("gear_peak_err", "gear peaks"), ("hook_stress_err", "hook stress")):
+        rows.append(f"  {label:24s} {pct(w[key]):>10s} / {pct(m[key])}")
+    rows.append(f"  diverged: {w['diverged']}")
+    for sp in rep["speed"]:
+        rows.append(f"  speed-up on {sp['run_id']}: full-order {sp['fullorder_wall_s']:.1f} s, ROM "
+                    f"{sp['rom_wall_s']:.3f} s: {sp['speedup']:.0f}x")
+    return "\n".join(rows)
+
+
+def cmd_validate(args) -> int:
+    from .roms import load_rom
+    from .validation import public, validate_rom, worst_case
+
+    cfg = _load(args)
+    rom = load_rom(args.rom_file, cfg)
+    rep = validate_rom(cfg, rom.model, args.data, args.fullorder_cases, progress=None if args.json else _progress)
+    plots = _plots_dir(args.plots)
+    out = public(rep)
+    if plots:
+        from .plots import validation_figures
+
+        out["plots"] = [str(p) for p in validation_figures(worst_case(rep), plots)]
+    _emit(args, out, _validation_text(out))
+    return 0 if rep["worst"]["diverged"] == 0 else 1
+
+
+def _bench_rom(args) -> int:
+    from .roms import bench_rom, load_rom
+
+    cfg = _load(args)
+    out = bench_rom(cfg, load_rom(args.rom, cfg))
+    _emit(args, out, (
+        f"ground ROMs ({out['kind']}), one {out['frame_s'] * 1e3:g} ms frame of all four components, {out['frames']} "
+        f"frames: median {out['frame_us_median']:.2f} us, p99 {out['frame_us_p99']:.2f} us (compiled loop: "
+        f"{out['frame_us_compiled']:.2f} us)\n"
+        f"  the same trap ({out['case']}): full-order {out['fullorder_wall_s']:.1f} s, ROM {out['rom_wall_s']:.3f} s: "
+        f"{out['speedup_vs_fullorder']:.0f}x faster"))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="tailhook", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -285,9 +384,12 @@ def build_parser() -> argparse.ArgumentParser:
     f = sub.add_parser("fly", help="the default scenario: level flight, glide path, trap on the wire")
     f.add_argument("--seeds", type=int, metavar="N", help="fly N approaches (seeds from the configured one) and "
                    "report the dispersion at the threshold (airborne phases only)")
-    f.add_argument("--backend", choices=("fullorder", "none"), default="fullorder",
-                   help="ground model after the threshold: fullorder (Newmark FEM of gear, hook and arresting "
-                   "gear; default) or none (the run ends at the engagement threshold)")
+    f.add_argument("--backend", choices=("rom", "fullorder", "none"), default="rom",
+                   help="ground model after the threshold: rom (the reduced-order ground loads; default), "
+                   "fullorder (Newmark FEM of gear, hook and arresting gear) or none (the run ends at the "
+                   "engagement threshold)")
+    f.add_argument("--rom", metavar="FILE", help="ROM artifact for --backend rom (default: the shipped one, made "
+                   "for the default aircraft and carrier)")
     f.add_argument("--scenario", choices=("default", "arrest"), default="default",
                    help="default: the whole approach and trap; arrest: start at the threshold with scenario "
                    "[arrest]'s engaging conditions (paper Table 5 case) for quick loads runs")
@@ -303,27 +405,49 @@ def build_parser() -> argparse.ArgumentParser:
                    "workers must see --out")
     d.add_argument("--retry-failed", action="store_true", help="run the failed runs of an existing dataset again")
     d.add_argument("--info", metavar="DIR", help="report on a dataset directory: counts, coverage, failures, size")
+    tr = sub.add_parser("train", help="reduced-order models from a training dataset into one artifact file")
+    tr.add_argument("data", metavar="DATA", help="training dataset directory (tailhook datagen)")
+    tr.add_argument("--kind", choices=("neural",), default="neural", help="ROM kind: neural (latent recurrent "
+                    "models of the gears and the arrest)")
+    tr.add_argument("--out", metavar="FILE", required=True, help="artifact file to write (HDF5)")
+    tr.add_argument("--heldout", metavar="DIR", help="held-out dataset: validate the trained ROMs on it and keep the "
+                    "metrics in the artifact")
+    tr.add_argument("--epochs", type=int, default=None, metavar="N", help="training epochs per ROM (default 300)")
+    tr.add_argument("--train-seed", type=int, default=None, metavar="N", help="training's random seed (default 2026)")
+    tr.add_argument("--fullorder-cases", type=int, default=1, metavar="N", help="with --heldout: held-out cases "
+                    "also flown with the full-order model for the speed-up (default 1)")
+    tr.add_argument("--workers", type=int, default=1, metavar="N", help="train the ROMs in N processes (default 1)")
+    v = sub.add_parser("validate", help="a ROM artifact against the full-order results of a held-out dataset")
+    v.add_argument("rom_file", metavar="ROM", help="ROM artifact file")
+    v.add_argument("data", metavar="DATA", help="held-out dataset directory")
+    v.add_argument("--fullorder-cases", type=int, default=1, metavar="N", help="cases also flown with the full-order "
+                   "model in this run for the speed-up (default 1; 0: none)")
     b = sub.add_parser("bench", help="benchmarks: approach (real-time factor of the batch approach), "
-                       "fullorder (FEM step time against OpenSeesPy), datagen (runs per hour, 1 and 2 workers)")
-    b.add_argument("name", metavar="NAME", choices=("approach", "fullorder", "datagen"),
-                   help="approach, fullorder or datagen")
+                       "fullorder (FEM step time against OpenSeesPy), datagen (runs per hour, 1 and 2 workers), "
+                       "rom (one frame of all ground ROMs; speed-up against the full-order trap)")
+    b.add_argument("name", metavar="NAME", choices=("approach", "fullorder", "datagen", "rom"),
+                   help="approach, fullorder, datagen or rom")
+    b.add_argument("--rom", metavar="FILE", help="rom: the artifact (default: the shipped one)")
     b.add_argument("--repeats", type=int, default=5, metavar="N", help="timed repeats after a warm-up (default 5)")
     b.add_argument("--run-s", type=float, default=0.3, metavar="S", help="datagen: simulated seconds per run (default 0.3)")
-    for sp in (t, f, d, b):
+    for sp in (t, f, d, tr, v, b):
         _config_args(sp)
         sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    for sp in (t, f, d):
-        sp.add_argument("--plots", metavar="DIR", help="write PNG figures into DIR (datagen: with --info)")
+    for sp in (t, f, d, v):
+        sp.add_argument("--plots", metavar="DIR", help="write PNG figures into DIR (datagen: with --info; validate: "
+                        "the worst case)")
     t.set_defaults(run=cmd_trim)
     f.set_defaults(run=cmd_fly)
     d.set_defaults(run=cmd_datagen)
+    tr.set_defaults(run=cmd_train)
+    v.set_defaults(run=cmd_validate)
     b.set_defaults(run=cmd_bench)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    for name in ("seeds", "repeats", "workers"):
+    for name in ("seeds", "repeats", "workers", "epochs"):
         if getattr(args, name, None) is not None and getattr(args, name) < 1:
             print(f"tailhook: error: --{name} must be at least 1", file=sys.stderr)
             return 2
@@ -334,6 +458,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except DatasetError as exc:
         print(f"tailhook: dataset error: {exc}", file=sys.stderr)
+        return 2
+    except ArtifactError as exc:
+        print(f"tailhook: ROM artifact error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("\ntailhook: interrupted" + (" (the same command continues the sweep)" if args.command == "datagen" else ""),

@@ -217,3 +217,34 @@ def dataset_figures(out_dir: Path, plots_dir: Path) -> list[Path]:
             ax.grid(alpha=0.3)
         paths.append(_save(fig, plots_dir / "dataset_histories.png"))
     return paths
+
+
+def validation_figures(case: dict, plots_dir: Path) -> list[Path]:
+    """The validation's worst case: the ROM against the full-order model over time (hook load,
+    gear tire loads, speed along the deck), hil.validation's case with its logs."""
+    from fullorder.arrest import COL
+
+    rom_log, t_fom, diag, cols, state = case["_logs"]
+    t_rom = rom_log[:, COL["t_s"]]
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    d = {c: diag[:, i] for i, c in enumerate(cols)}
+    axes[0].plot(t_fom, d["hook_load_N"] / 1e3, "k", lw=1.2, label="full-order")
+    axes[0].plot(t_rom, rom_log[:, COL["hook_load_N"]] / 1e3, "C3", lw=1.0, label="ROM")
+    axes[0].set_ylabel("hook load [kN]")
+    axes[0].legend(loc="upper right")
+    for k, g in enumerate(("nose", "main_left", "main_right")):
+        axes[1].plot(t_fom, d[f"{g}_tire_N"] / 1e3, color=f"C{k}", lw=1.2, label=f"{g} full-order")
+        axes[1].plot(t_rom, rom_log[:, COL[f"{g}_tire_N"]] / 1e3, color=f"C{k}", lw=1.0, ls="--", label=f"{g} ROM")
+    axes[1].set_ylabel("tire load [kN]")
+    axes[1].legend(loc="upper right", fontsize=7, ncol=3)
+    axes[2].plot(t_fom, state[:, 3], "k", lw=1.2, label="full-order")
+    axes[2].plot(t_rom, rom_log[:, COL["vx_mps"]], "C3", lw=1.0, label="ROM")
+    axes[2].set_ylabel("speed along the deck [m/s]")
+    axes[2].set_xlabel("time after the threshold [s]")
+    e = case["errors"]
+    fmt = lambda v: "-" if v is None else f"{100 * v:.1f} %"  # noqa: E731
+    fig.suptitle(f"worst held-out case {case['run_id']}: hook-load NRMSE {fmt(e['hook_load_nrmse'])}, peak "
+                 f"{fmt(e['peak_hook_load_err'])}, stop {fmt(e['stopping_distance_err'])}", fontsize=9)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    return [_save(fig, plots_dir / "validation_worst_case.png")]

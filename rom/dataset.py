@@ -38,11 +38,11 @@ class DatasetError(ValueError):
     """A dataset file that cannot be used: names the file and what is wrong."""
 
 
-def _tmp_beside(path: Path) -> Path:
+def tmp_beside(path: Path) -> Path:
     return path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
 
 
-def _replace_atomic(tmp: Path, path: Path) -> None:
+def replace_atomic(tmp: Path, path: Path) -> None:
     with open(tmp, "rb") as fh:
         os.fsync(fh.fileno())
     os.replace(tmp, path)
@@ -54,11 +54,11 @@ def _replace_atomic(tmp: Path, path: Path) -> None:
 
 
 def write_json_atomic(path: Path, data: dict) -> None:
-    tmp = _tmp_beside(path)
+    tmp = tmp_beside(path)
     with open(tmp, "w") as fh:
         json.dump(data, fh, indent=1, sort_keys=True)
         fh.flush()
-    _replace_atomic(tmp, path)
+    replace_atomic(tmp, path)
 
 
 def _attr_text(value) -> str:
@@ -106,7 +106,7 @@ def write_run(path: Path, run_id: str, attrs: dict, conditions: dict, arrays: di
     column names); links: name -> name of an array it shows again (a hard link)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _tmp_beside(path)
+    tmp = tmp_beside(path)
     try:
         with h5py.File(tmp, "w") as fh:
             fh.attrs["schema"] = DATASET_SCHEMA
@@ -129,7 +129,7 @@ def write_run(path: Path, run_id: str, attrs: dict, conditions: dict, arrays: di
                 g[name] = g[target]
             checksum = group_checksum(g)
             g.attrs["checksum"] = checksum
-        _replace_atomic(tmp, path)
+        replace_atomic(tmp, path)
     finally:
         if tmp.exists():
             tmp.unlink()
@@ -218,13 +218,13 @@ def load_manifest(out_dir: Path) -> dict | None:
 def write_index(out_dir: Path, run_ids: list[str]) -> Path:
     """dataset.h5: /runs/<run_id> external links to each run's group (atomic)."""
     path = Path(out_dir) / "dataset.h5"
-    tmp = _tmp_beside(path)
+    tmp = tmp_beside(path)
     with h5py.File(tmp, "w") as fh:
         fh.attrs["schema"] = DATASET_SCHEMA
         g = fh.create_group("runs")
         for rid in sorted(run_ids):
             g[rid] = h5py.ExternalLink(f"runs/{rid}.h5", f"/{rid}")
-    _replace_atomic(tmp, path)
+    replace_atomic(tmp, path)
     return path
 
 

@@ -28,9 +28,9 @@ def test_bench_approach_json(capsys):
     assert s["realtime_factor"] > 0.0
 
 
-def test_arrest_scenario_needs_the_fullorder_backend(capsys):
+def test_arrest_scenario_needs_a_ground_backend(capsys):
     assert main(["fly", "--scenario", "arrest", "--backend", "none"]) == 2
-    assert "--backend fullorder" in capsys.readouterr().err
+    assert "needs a ground backend" in capsys.readouterr().err
 
 
 def test_a_hook_that_does_not_fit_is_a_configuration_error(tmp_path, capsys):

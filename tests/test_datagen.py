@@ -209,3 +209,19 @@ def test_training_and_heldout_sweeps_do_not_share_a_case():
         lo, hi = train.ranges["landing"][key]
         vals = np.array([c["conditions"][key] for c in train.cases if c["kind"] == "landing"])
         assert sorted(np.floor((vals - lo) / (hi - lo) * n).astype(int)) == list(range(n))
+
+
+def test_a_dataset_trains_into_an_artifact_with_its_provenance(small_local, tmp_path, capsys):
+    pytest.importorskip("torch")
+    from rom.artifact import load_artifact
+
+    out_dir, _ = small_local
+    path = tmp_path / "rom.h5"
+    assert main(["train", str(out_dir), "--out", str(path), "--epochs", "2", "--json"]) == 0
+    art = load_artifact(path, kind="neural")
+    prov = art.meta["provenance"]
+    assert prov["model_hash"] == load_config().digest() and prov["sweep"] == "small"
+    assert len(prov["dataset_hash"]) == 64 and prov["code_version"].startswith("0.1.0")
+    assert set(art.components) == {"nose", "main", "arrest"}
+    assert art.meta["training"]["arrest"]["sequences"] == 2 * 4  # 3 landings + 1 arresting-gear run, mirrored
+    assert json.loads(capsys.readouterr().out)["artifact"] == str(path)

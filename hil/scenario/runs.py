@@ -112,11 +112,12 @@ def trap_summary(trap: dict, t0: float) -> dict:
     return out
 
 
-def run_arrest(cfg: Config, scenario: str = "default", partitioned: bool = False, progress=None):
-    """The trap with the full-order backend: after the approach (scenario "default") or from the
-    threshold with scenario [arrest]'s engaging conditions ("arrest"). Returns (summary, approach
-    RunResult or None, ArrestResult, handover)."""
+def run_arrest(cfg: Config, scenario: str = "default", partitioned: bool = False, progress=None, rom=None):
+    """The trap with the full-order backend, or with the ROM backend rom (hil.roms.LoadedRom): after
+    the approach (scenario "default") or from the threshold with scenario [arrest]'s engaging
+    conditions ("arrest"). Returns (summary, approach RunResult or None, ArrestResult, handover)."""
     from .arrest import handover_at_threshold, handover_from_approach, run_trap
+    from .rom_trap import run_trap_rom
 
     approach = None
     if scenario == "arrest":
@@ -126,10 +127,19 @@ def run_arrest(cfg: Config, scenario: str = "default", partitioned: bool = False
         if not approach.summary["reached_threshold"]:
             return dict(approach.summary, engaged=False), approach, None, None
         handover = handover_from_approach(cfg, approach.sim)
-    trap = run_trap(cfg, handover, partitioned=partitioned, progress=progress)
+    if rom is None:
+        trap = run_trap(cfg, handover, partitioned=partitioned, progress=progress)
+    else:
+        from ..training import conditions_outside, handover_conditions
+
+        trap = run_trap_rom(cfg, handover, rom.model, progress=progress)
+        trap.summary["rom"] = {**rom.describe(), "conditions_outside": conditions_outside(
+            rom.artifact.meta, handover_conditions(cfg, handover))}
+        partitioned = True
     summary = trap_summary(trap.summary, handover.t_s)
     if approach is not None:
         # wall_s: the full-order arrest from engagement to stop; the approach's is approach_wall_s.
         summary = {**approach.summary, **summary, "approach_wall_s": approach.summary["wall_s"]}
     summary["coupling"] = "partitioned" if partitioned else "monolithic"
+    summary["backend"] = "fullorder" if rom is None else "rom"
     return summary, approach, trap, handover

@@ -1,0 +1,96 @@
+"""The ROM backend's artifacts: the shipped default, loading with the configuration check, and
+`tailhook bench rom`."""
+
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rom.artifact import Artifact
+from rom.runtime import GroundRom, ground_frame, ground_frames, load_ground_rom, new_ground_state
+
+from .config import Config
+
+DEFAULT_ROM = Path(__file__).resolve().parent / "config" / "data" / "ground_rom.h5"
+
+
+@dataclass(frozen=True)
+class LoadedRom:
+    model: GroundRom
+    artifact: Artifact
+    path: str
+    model_hash_match: bool    # trained on this configuration's full-order model
+
+    def describe(self) -> dict:
+        return {"kind": self.artifact.kind, "artifact": self.path, "model_hash_match": self.model_hash_match,
+                "trained_on": self.artifact.meta["provenance"]["dataset"]}
+
+
+def load_rom(path, cfg: Config) -> LoadedRom:
+    """The artifact at path (None: the shipped default) as a runtime model."""
+    p = DEFAULT_ROM if path is None else Path(path)
+    model, art = load_ground_rom(p)
+    return LoadedRom(model, art, str(p), art.meta["provenance"]["model_hash"] == cfg.digest())
+
+
+def _recorded_inputs(cfg: Config, rom: LoadedRom):
+    """A ROM trap of the `--scenario arrest` case, its airframe states as frame inputs."""
+    from .scenario.arrest import handover_at_threshold
+    from .scenario.rom_trap import run_trap_rom
+
+    handover = handover_at_threshold(cfg)
+    res = run_trap_rom(cfg, handover, rom.model)
+    return handover, res
+
+
+def bench_rom(cfg: Config, rom: LoadedRom, repeats: int = 3) -> dict:
+    """One frame of every ground ROM: per-frame wall time called from Python (what a Python loop
+    pays) and in a compiled loop; and the whole `--scenario arrest` trap with the full-order model
+    (partitioned) against the ROM, same machine, same run."""
+    from fullorder.arrest import COL
+    from scipy.spatial.transform import Rotation
+
+    from .scenario.arrest import run_trap
+    from .scenario.rom_trap import ROM_FRAME_S, run_trap_rom
+
+    handover, res = _recorded_inputs(cfg, rom)  # compiles and warms up
+    log = res.log
+    xs = np.ascontiguousarray(np.column_stack([log[:, COL["x_m"]:COL["x_m"] + 6], log[:, COL["quat_w"]:COL["quat_w"] + 4],
+                                               log[:, COL["p_rps"]:COL["p_rps"] + 3]]))
+    q = xs[:, 6:10]
+    rs = np.ascontiguousarray(Rotation.from_quat(np.column_stack([q[:, 1:], q[:, :1]])).as_matrix())
+    ts = log[:, COL["t_s"]].copy()
+    setting = cfg.arresting_gear["engine"]["weight_setting_kg"]
+    yaw0 = float(np.arctan2(rs[0, 1, 0], rs[0, 0, 0]))
+    per_frame = []
+    for _ in range(repeats):
+        st = new_ground_state(rom.model, yaw0, setting)
+        for k in range(ts.size):
+            t0 = time.perf_counter_ns()
+            ground_frame(rom.model, st, ts[k], xs[k], rs[k])
+            per_frame.append(time.perf_counter_ns() - t0)
+    wrenches = np.zeros((ts.size, 6))
+    compiled = []
+    for _ in range(repeats):
+        st = new_ground_state(rom.model, yaw0, setting)
+        t0 = time.perf_counter_ns()
+        ground_frames(rom.model, st, ts, xs, rs, wrenches)
+        compiled.append((time.perf_counter_ns() - t0) / ts.size)
+    us = np.array(per_frame) / 1e3
+    t0 = time.perf_counter()
+    run_trap(cfg, handover, partitioned=True)
+    fom_wall = time.perf_counter() - t0
+    rom_walls = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        run_trap_rom(cfg, handover, rom.model)
+        rom_walls.append(time.perf_counter() - t0)
+    rom_wall = statistics.median(rom_walls)
+    return {"benchmark": "rom", "kind": rom.artifact.kind, "artifact": rom.path, "frame_s": ROM_FRAME_S,
+            "frames": int(us.size), "frame_us_median": float(np.median(us)), "frame_us_p99": float(np.percentile(us, 99)),
+            "frame_us_compiled": float(statistics.median(compiled)) / 1e3, "case": "scenario arrest",
+            "fullorder_wall_s": fom_wall, "rom_wall_s": rom_wall, "speedup_vs_fullorder": fom_wall / rom_wall}

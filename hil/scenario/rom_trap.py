@@ -1,0 +1,155 @@
+"""The trap with a ROM backend: the flight model's RK4 airframe (as in the partitioned full-order
+form) with the ground ROMs' wrench, at the ROM frame rate, from the handover until the aircraft stops,
+bolters or reaches the time limit. The log has the full-order trap's channels (fullorder.arrest
+CHANNELS; what a ROM does not model stays zero), so both backends share the summary and the plots.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from fullorder.arrest import CHANNELS, COL, GEAR_NAMES, ArrestResult, arrest_summary, build_model
+from numba import njit
+
+from rom.features import COMPONENTS, euler_angles
+from rom.runtime import DIAGNOSTICS, envelope_report, ground_frame, new_ground_state
+
+from ..airframe.dynamics import airframe_rk4_step
+from ..airframe.model import build_airframe
+from ..airframe.propulsion import spool
+from ..airframe.rigid_body import QUAT, VEL
+from ..config import Config, ConfigError
+from ..frames import quat_to_dcm
+from .arrest import FlightModelLoads, Handover, arrest_setup
+
+ROM_FRAME_S = 1.0e-3
+
+
+def _attached_share(cfg: Config, handover: Handover) -> tuple[float, np.ndarray]:
+    """Mass [kg] and inertia about the CG [kg m^2, body frame] of the gears and hook, which the
+    ground components carry (the full-order model's split, so both backends fly the same airframe)."""
+    try:
+        built = build_model(arrest_setup(cfg), handover.pose, -1, 0.0, True, parts=(*GEAR_NAMES, "hook"))
+    except ValueError as exc:  # geometry or parameters the builders reject
+        raise ConfigError(f"full-order model (the ROM backend takes its gear and hook masses): {exc}") from None
+    r0 = handover.pose.attitude
+    return built.attached_mass_kg, r0.T @ built.attached_inertia @ r0
+
+
+# Log columns the compiled loop fills: the ROMs' diagnostics (rom.runtime.DIAGNOSTICS order) and
+# each component's wrench on the airframe.
+_DIAG_COLS = np.array([COL.get(n, -1) for n in DIAGNOSTICS], dtype=np.int64)
+_WRENCH_COLS = np.array([COL[f"{'hook' if c == 'arrest' else c}_on_airframe_fx_N"] for c in COMPONENTS], dtype=np.int64)
+_C_T, _C_X, _C_ROLL, _C_P, _C_QUAT, _C_WIRE, _C_ENGAGED = (COL[c] for c in ("t_s", "x_m", "roll_rad", "p_rps", "quat_w",
+                                                                            "wire", "engaged"))
+STOPPED, BOLTER, TIME_LIMIT, DIVERGED = 0, 1, 2, 3
+OUTCOMES = ("stopped", "bolter", "time limit", "diverged")
+
+
+@njit(cache=True)
+def _log_row(out, t, x13, r, st):
+    out[_C_T] = t
+    for i in range(6):
+        out[_C_X + i] = x13[i]
+    roll, pitch, yaw = euler_angles(r)
+    out[_C_ROLL], out[_C_ROLL + 1], out[_C_ROLL + 2] = roll, pitch, yaw
+    for i in range(3):
+        out[_C_P + i] = x13[10 + i]
+    for i in range(4):
+        out[_C_QUAT + i] = x13[6 + i]
+    for i in range(_DIAG_COLS.shape[0]):
+        if _DIAG_COLS[i] >= 0:
+            out[_DIAG_COLS[i]] = st.diag[i]
+    for c in range(4):
+        for i in range(6):
+            out[_WRENCH_COLS[c] + i] = st.component_wrench[c, i]
+    out[_C_WIRE] = st.wire[0] + 1
+    out[_C_ENGAGED] = st.engaged[0]
+
+
+@njit(cache=True)
+def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stride, stop_speed, length_m, log, events):
+    """The trap, compiled: per frame the ROMs' wrench at the airframe's state, then one RK4 step of
+    the airframe with it. events: t_engage, x_engage, v_engage, t_stop, outcome, frames. Returns the
+    log rows written."""
+    x13, r, ext = np.zeros(13), np.zeros((3, 3)), np.zeros(6)
+    dcm, coef, wrench = np.zeros((3, 3)), np.zeros(6), np.zeros(6)
+    work = (np.zeros(13), np.zeros(13), np.zeros(13), np.zeros(13), np.zeros(13))
+    rows, t, outcome = 0, 0.0, TIME_LIMIT
+    events[0] = np.nan
+    k = 0
+    for k in range(n_max + 1):
+        quat_to_dcm(x, QUAT, r)
+        for i in range(3):
+            x13[i] = x[i]
+            x13[3 + i] = r[i, 0] * x[VEL] + r[i, 1] * x[VEL + 1] + r[i, 2] * x[VEL + 2]
+        for i in range(7):
+            x13[6 + i] = x[QUAT + i]
+        ground_frame(rom, st, t, x13, r)
+        if np.isnan(events[0]) and st.engaged[0] == 1:
+            events[0], events[1] = t, x13[0]
+            events[2] = math.sqrt(x13[3] ** 2 + x13[4] ** 2 + x13[5] ** 2)
+        done = False
+        finite = True
+        for i in range(13):
+            finite = finite and math.isfinite(x13[i])
+        for i in range(6):
+            finite = finite and math.isfinite(st.wrench[i])
+        if not finite:
+            outcome, done = DIVERGED, True
+        elif not np.isnan(events[0]) and x13[3] < stop_speed:
+            outcome, done = STOPPED, True
+            events[3] = t
+        elif np.isnan(events[0]) and x13[0] > length_m:
+            outcome, done = BOLTER, True
+        if k % stride == 0 or done or k == n_max:
+            _log_row(log[rows], t, x13, r, st)
+            rows += 1
+        if done or k == n_max:
+            break
+        thrust = spool(thrust, throttle, af.thrust_mil, af.spool_tau, dt)
+        for i in range(3):  # the ground wrench into the body frame
+            ext[i] = r[0, i] * st.wrench[0] + r[1, i] * st.wrench[1] + r[2, i] * st.wrench[2]
+            ext[3 + i] = r[0, i] * st.wrench[3] + r[1, i] * st.wrench[4] + r[2, i] * st.wrench[5]
+        airframe_rk4_step(t, x, dt, (af, surfaces, thrust, wind, ext, dcm, coef, wrench), work)
+        t = (k + 1) * dt
+    events[4], events[5] = outcome, k + 1
+    return rows
+
+
+def run_trap_rom(cfg: Config, handover: Handover, rom, progress=None) -> ArrestResult:
+    """The trap with the ground ROMs `rom` (rom.runtime.GroundRom), compiled from the handover to
+    the end. The summary carries the envelope monitor's report under "envelope"."""
+    af = build_airframe(cfg)
+    flight = FlightModelLoads(af, handover, cfg.scenario["arrest"]["throttle"])
+    mass, inertia = _attached_share(cfg, handover)
+    rest = af.inertia - inertia
+    af = af._replace(mass=af.mass - mass, inertia=rest, inertia_inv=np.linalg.inv(rest))
+    a = cfg.scenario["arrest"]
+    yaw0 = math.atan2(handover.pose.attitude[1, 0], handover.pose.attitude[0, 0])
+    st = new_ground_state(rom, yaw0, cfg.arresting_gear["engine"]["weight_setting_kg"])
+    dt = ROM_FRAME_S
+    n_max = int(round(a["time_limit_s"] / dt))
+    stride = max(1, int(round(a["log_interval_s"] / dt)))
+    log = np.zeros((n_max // stride + 2, len(CHANNELS)))
+    events = np.full(6, np.nan)
+    x = flight.x.copy()
+    wall0 = time.perf_counter()
+    rows = _trap_loop(rom, st, af, np.asarray(handover.surfaces, float), np.asarray(flight.wind, float), x,
+                      float(handover.thrust_N), float(a["throttle"]), dt, n_max, stride, float(a["stop_speed_mps"]),
+                      float(cfg.carrier["deck"]["landing_area_length_m"]), log, events)
+    wall = time.perf_counter() - wall0
+    if progress is not None:
+        progress(events[5] * dt, a["time_limit_s"])
+    log = np.nan_to_num(log[:rows], nan=0.0, posinf=0.0, neginf=0.0)
+    engaged = not math.isnan(events[0])
+    t_stop = None if math.isnan(events[3]) else float(events[3])
+    summary = arrest_summary(log, float(events[0]) if engaged else None, float(events[1]) if engaged else None,
+                             float(events[2]) if engaged else None, t_stop, OUTCOMES[int(events[4])], wall, 0)
+    summary.update(mass_kg=cfg.aircraft["mass"]["mass_kg"], energy_balance_error=None, dofs=None,
+                   envelope=envelope_report(st), frames=int(events[5]), frame_s=dt)
+    summary["envelope"]["frames_outside_total"] = int(st.outside.sum())
+    return ArrestResult(summary, log, arrest_setup(cfg))

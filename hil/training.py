@@ -1,0 +1,99 @@
+"""`tailhook train`: ROM artifacts from a training dataset, validated on a held-out one.
+
+The artifact (rom/artifact.py) holds every ground ROM's arrays and, in its meta: the geometry the
+features use, the provenance (training dataset and its hash, the full-order model's configuration
+hash, the code version, the time), each ROM's training record, the training conditions' ranges
+(the conditions envelope) and, with a held-out dataset, the validation metrics measured then.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from rom.artifact import Artifact, save_artifact
+from rom.dataset import load_manifest
+from rom.features import INPUTS, OUTPUTS, ROMS
+from rom.runtime import ground_rom_from_artifact
+from rom.sequences import Geometry, load_training_set
+
+from .airframe.model import hook_point_body
+from .config import Config, ConfigError
+from .datagen.execute import code_version
+from .datagen.cases import LANDING_KEYS
+from .validation import public, validate_rom
+
+DEFAULT_EPOCHS = 300
+DEFAULT_SEED = 2026
+
+
+def rom_geometry(cfg: Config) -> Geometry:
+    """The features' geometry from the configuration."""
+    ac, hook = cfg.aircraft, cfg.aircraft["hook"]
+    return Geometry({g: tuple(ac["gear"][f"{g}_m"]) for g in ("nose", "main_left", "main_right")},
+                    tuple(hook["pivot_m"]), tuple(float(c) for c in hook_point_body(hook)),
+                    tuple(cfg.carrier["wires"]["distance_from_ramp_m"]),
+                    0.5 * cfg.arresting_gear["pendant"]["sheave_span_m"], cfg.arresting_gear["engine"]["weight_setting_kg"])
+
+
+def train_artifact(cfg: Config, data_dir, kind: str, out, heldout=None, epochs: int = DEFAULT_EPOCHS,
+                   seed: int = DEFAULT_SEED, fullorder_cases: int = 1, workers: int = 1, say=print,
+                   progress=None) -> dict:
+    """Train the ROMs of `kind` on data_dir, validate on heldout (if given), write the artifact at
+    out; returns its meta."""
+    if kind != "neural":
+        raise ConfigError(f"--kind {kind}: this version trains neural ROMs only (allowed: neural)")
+    geo = rom_geometry(cfg)
+    t0 = time.perf_counter()
+    ts = load_training_set(data_dir, geo)
+    if ts.model_hash != cfg.digest():
+        say(f"warning: {data_dir} was made with another full-order model configuration "
+            f"({ts.model_hash[:12]}, this one {cfg.digest()[:12]})")
+    say(f"training set: {', '.join(f'{r} {len(ts.sequences[r])} runs' for r in ROMS)} ({time.perf_counter() - t0:.0f} s)")
+    from rom.neural.train import train_neural
+
+    comps, records = train_neural(ts, epochs, seed, workers=workers, progress=progress)
+    man = load_manifest(data_dir)
+    meta = {
+        "geometry": geo.to_meta(),
+        "provenance": {"dataset": str(data_dir), "dataset_hash": ts.dataset_hash, "sweep": man["sweep"]["name"],
+                       "model_hash": ts.model_hash, "code_version": code_version(),
+                       "created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())},
+        "training": records,
+        "inputs": {r: list(INPUTS[r]) for r in ROMS},
+        "outputs": {r: list(OUTPUTS[r]) for r in ROMS},
+        "conditions_ranges": {k: v for k, v in man["ranges"].get("landing", {}).items() if k in LANDING_KEYS},
+        "validation": None,
+    }
+    if heldout is not None:
+        say(f"validating on {heldout} ...")
+        rom = ground_rom_from_artifact(Artifact(kind, comps, meta, str(out)))
+        report = public(validate_rom(cfg, rom, heldout, fullorder_cases))
+        meta["validation"] = {k: report[k] for k in ("dataset", "worst", "median", "speed", "speedup_vs_fullorder")}
+        meta["validation"]["cases"] = [{k: c[k] for k in ("run_id", "errors")} for c in report["cases"]]
+    save_artifact(out, kind, comps, meta)
+    return meta
+
+
+def conditions_outside(meta: dict, cond: dict) -> list[str]:
+    """The landing conditions outside the artifact's training ranges, as readable lines."""
+    out = []
+    for key, value in cond.items():
+        rng = meta.get("conditions_ranges", {}).get(key)
+        if rng is not None and value is not None and not (rng[0] <= value <= rng[1]):
+            out.append(f"{key} = {value:.3g} outside the training range [{rng[0]:.3g}, {rng[1]:.3g}]")
+    return out
+
+
+def handover_conditions(cfg: Config, handover) -> dict:
+    """The handover's landing conditions in the sweep's terms (what the conditions envelope checks)."""
+    p = handover.pose
+    r = p.attitude
+    hook = p.position + r @ np.asarray(hook_point_body(cfg.aircraft["hook"]))
+    return {"mass_kg": cfg.aircraft["mass"]["mass_kg"], "engaging_speed_mps": float(p.velocity[0]),
+            "sink_rate_mps": float(p.velocity[2]), "off_centre_m": float(hook[1]),
+            "roll_deg": math.degrees(math.atan2(r[2, 1], r[2, 2])),
+            "pitch_deg": -math.degrees(math.asin(max(-1.0, min(1.0, r[2, 0])))),
+            "weight_setting_error_kg": cfg.arresting_gear["engine"]["weight_setting_kg"] - cfg.aircraft["mass"]["mass_kg"]}

@@ -1,0 +1,127 @@
+"""ROM validation against the full-order model: every landing of a held-out dataset flown again
+with the ROM backend from the same threshold conditions, compared with the stored full-order result.
+
+Errors per case (fractions): peak hook load (raw, and the 10 Hz low-passed peak loads reports
+quote), stopping distance, the hook-load history's RMS difference over the full-order run from
+engagement to stop (normalised by its peak), the worst of the three gears' peak tire loads, and the
+peak hook stress. A case diverges when the ROM run goes non-finite or does not stop where the
+full-order one did. The speed-up is measured in the same run: the full-order trap (partitioned, as
+the ROM flies) and the ROM trap of the same case, wall clock on this machine.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+from fullorder.arrest import COL
+from rom.dataset import DatasetError, load_manifest, read_run, run_file
+
+from .config import Config
+from .datagen.cases import landing_config
+from .scenario.arrest import handover_at_threshold, run_trap
+from .scenario.rom_trap import run_trap_rom
+
+METRICS = ("peak_hook_load_err", "peak_hook_load_10hz_err", "stopping_distance_err", "hook_load_nrmse",
+           "gear_peak_err", "hook_stress_err")
+GEAR_PEAKS = ("peak_nlg_kN", "peak_mlg_left_kN", "peak_mlg_right_kN")
+
+
+def _rel(a, b) -> float:
+    return abs(a - b) / max(abs(b), 1e-12)
+
+
+def case_errors(rom: dict, rom_log: np.ndarray, fom: dict, fom_t: np.ndarray, fom_hook_N: np.ndarray) -> dict:
+    """METRICS of one case, plus `diverged`; rom/fom: the trap summaries."""
+    diverged = rom["outcome"] == "diverged" or (fom["outcome"] == "stopped" and rom["outcome"] != "stopped")
+    out = {"diverged": bool(diverged)}
+    if not (rom["engaged"] and fom["engaged"]):
+        out.update({m: None for m in METRICS})
+        out["diverged"] = out["diverged"] or rom["engaged"] != fom["engaged"]
+        return out
+    t0, t1 = fom["t_engage_s"], fom["t_stop_s"] if fom["t_stop_s"] is not None else fom_t[-1]
+    window = (fom_t >= t0) & (fom_t <= t1)
+    t_rom = rom_log[:, COL["t_s"]]
+    rom_hook = np.interp(fom_t[window], t_rom, rom_log[:, COL["hook_load_N"]], right=0.0)
+    ref = fom_hook_N[window]
+    out.update(
+        peak_hook_load_err=_rel(rom["peak_hook_load_kN"], fom["peak_hook_load_kN"]),
+        peak_hook_load_10hz_err=_rel(rom["peak_hook_load_10hz_kN"], fom["peak_hook_load_10hz_kN"]),
+        stopping_distance_err=_rel(rom["stopping_distance_m"] or 0.0, fom["stopping_distance_m"] or 0.0),
+        hook_load_nrmse=float(np.sqrt(np.mean((rom_hook - ref) ** 2)) / max(ref.max(), 1e-12)),
+        gear_peak_err=max(_rel(rom[k], fom[k]) for k in GEAR_PEAKS),
+        hook_stress_err=_rel(rom["max_hook_stress_MPa"], fom["max_hook_stress_MPa"]),
+    )
+    return out
+
+
+def _aggregate(cases: list[dict]) -> tuple[dict, dict]:
+    worst, median = {}, {}
+    for m in METRICS:
+        vals = [c["errors"][m] for c in cases if c["errors"][m] is not None]
+        worst[m] = max(vals) if vals else None
+        median[m] = statistics.median(vals) if vals else None
+    n_div = sum(c["errors"]["diverged"] for c in cases)
+    worst["diverged"] = median["diverged"] = n_div
+    return worst, median
+
+
+def validate_rom(cfg: Config, rom, data_dir, fullorder_cases: int = 1, progress=None) -> dict:
+    """Every done landing of the dataset at data_dir with the ROM `rom` (rom.runtime.GroundRom).
+    Returns {"cases", "worst", "median", "speed", "dataset", "model_hash"}; each case keeps its ROM
+    and full-order logs under "_logs" (for the plots; not JSON)."""
+    data_dir = Path(data_dir)
+    man = load_manifest(data_dir)
+    if man is None:
+        raise DatasetError(f"{data_dir}: no manifest.json here: not a dataset directory")
+    ids = sorted(r for r, e in man["runs"].items() if e["status"] == "done" and e["kind"] == "landing")
+    if not ids:
+        raise DatasetError(f"{data_dir}: no finished landing runs to validate on")
+    settings = man["sweep"]["settings"]
+    cases, speed = [], []
+    for k, rid in enumerate(ids):
+        run = read_run(run_file(data_dir, rid), rid)
+        arr, fom = run["arrays"], run["attrs"]["summary"]
+        case_cfg = landing_config(cfg, run["conditions"], settings["touchdown_lead_m"])
+        case_cfg = case_cfg.with_value("scenario", "arrest.time_limit_s", float(settings["time_limit_s"]))
+        handover = handover_at_threshold(case_cfg)
+        res = run_trap_rom(case_cfg, handover, rom)
+        hook = arr["diagnostics"][:, arr["diagnostics:columns"].index("hook_load_N")]
+        errors = case_errors(res.summary, res.log, fom, arr["t_s"], hook)
+        case = {"run_id": rid, "conditions": run["conditions"], "errors": errors,
+                "rom": {k2: res.summary[k2] for k2 in ("outcome", "peak_hook_load_kN", "peak_hook_load_10hz_kN",
+                                                        "stopping_distance_m", "max_hook_stress_MPa", *GEAR_PEAKS)},
+                "fullorder": {k2: fom[k2] for k2 in ("outcome", "peak_hook_load_kN", "peak_hook_load_10hz_kN",
+                                                      "stopping_distance_m", "max_hook_stress_MPa", *GEAR_PEAKS)},
+                "envelope_frames_outside": res.summary["envelope"]["frames_outside_total"],
+                "rom_wall_s": res.summary["wall_s"],
+                "_logs": (res.log, arr["t_s"], arr["diagnostics"], arr["diagnostics:columns"], arr["airframe/state"])}
+        if k < fullorder_cases:
+            t0 = time.perf_counter()
+            run_trap(case_cfg, handover, partitioned=True)
+            fom_wall = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            run_trap_rom(case_cfg, handover, rom)
+            rom_wall = time.perf_counter() - t0
+            speed.append({"run_id": rid, "fullorder_wall_s": fom_wall, "rom_wall_s": rom_wall,
+                          "speedup": fom_wall / rom_wall})
+        cases.append(case)
+        if progress is not None:
+            progress(k + 1, len(ids))
+    worst, median = _aggregate(cases)
+    return {"dataset": str(data_dir), "model_hash": man["model_hash"], "cases": cases, "worst": worst,
+            "median": median, "speed": speed,
+            "speedup_vs_fullorder": min(s["speedup"] for s in speed) if speed else None}
+
+
+def worst_case(report: dict, metric: str = "hook_load_nrmse") -> dict:
+    scored = [c for c in report["cases"] if c["errors"][metric] is not None]
+    return max(scored, key=lambda c: c["errors"][metric]) if scored else report["cases"][0]
+
+
+def public(report: dict) -> dict:
+    """The report without the logs (JSON)."""
+    return {**report, "cases": [{k: v for k, v in c.items() if k != "_logs"} for c in report["cases"]]}

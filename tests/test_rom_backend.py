@@ -1,0 +1,95 @@
+"""The ROM backend in the simulator: `tailhook fly --backend rom` on an artifact, its envelope and
+provenance report, the refusal of a missing or tampered artifact, and the validation's error
+measures on known differences."""
+
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from fullorder.arrest import CHANNELS, COL
+from hil.cli import main
+from hil.config import load_config
+from hil.training import rom_geometry
+from hil.validation import case_errors
+from rom.artifact import save_artifact
+from rom.features import INPUTS, OUTPUTS, ROMS
+
+torch = pytest.importorskip("torch")
+
+from rom.neural.network import LatentGRU  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def artifact(tmp_path_factory):
+    """An untrained (random) neural artifact for this configuration, envelope from -1e3 to 1e3."""
+    cfg = load_config()
+    comps = {}
+    for k, rom in enumerate(ROMS):
+        torch.manual_seed(k)
+        arrays = LatentGRU(len(INPUTS[rom]), len(OUTPUTS[rom]), 8, 12).export()
+        n_in, n_out = len(INPUTS[rom]), len(OUTPUTS[rom])
+        arrays.update(x_mean=np.zeros(n_in), x_std=np.ones(n_in) * 10.0, y_mean=np.zeros(n_out),
+                      y_std=np.full(n_out, 1e3), x_min=np.full(n_in, -1e3), x_max=np.full(n_in, 1e3))
+        comps[rom] = arrays
+    meta = {"geometry": rom_geometry(cfg).to_meta(),
+            "provenance": {"dataset": "none", "model_hash": "0" * 64, "dataset_hash": "0" * 64},
+            "conditions_ranges": {"mass_kg": [10000.0, 20000.0], "engaging_speed_mps": [50.0, 60.0]}}
+    path = tmp_path_factory.mktemp("rom") / "random.h5"
+    save_artifact(path, "neural", comps, meta)
+    return path
+
+
+def test_fly_with_the_rom_backend_reports_backend_envelope_and_provenance(artifact, capsys):
+    rc = main(["fly", "--scenario", "arrest", "--rom", str(artifact), "--json"])
+    s = json.loads(capsys.readouterr().out)
+    assert rc in (0, 1)
+    assert s["backend"] == "rom" and s["rom"]["kind"] == "neural"
+    assert s["rom"]["model_hash_match"] is False  # the artifact claims another full-order model
+    # Table 5's 63.7 m/s is outside this artifact's 50-60 m/s: the conditions envelope says so.
+    assert any("engaging_speed_mps" in line for line in s["rom"]["conditions_outside"])
+    assert set(s["envelope"]) >= {"nose", "main_left", "main_right", "arrest", "frames_outside_total"}
+    assert s["frames"] > 0 and s["energy_balance_error"] is None
+
+
+def test_a_missing_or_tampered_artifact_is_refused(artifact, tmp_path, capsys):
+    assert main(["fly", "--scenario", "arrest", "--rom", str(tmp_path / "nope.h5")]) == 2
+    assert "ROM artifact error" in capsys.readouterr().err
+    bad = tmp_path / "tampered.h5"
+    bad.write_bytes(artifact.read_bytes())
+    with h5py.File(bad, "r+") as fh:
+        fh["components/arrest/b2"][0] += 1.0
+    assert main(["fly", "--scenario", "arrest", "--rom", str(bad)]) == 2
+    assert "checksum" in capsys.readouterr().err
+    assert main(["fly", "--backend", "fullorder", "--rom", str(artifact)]) == 2
+    assert "--rom is for --backend rom" in capsys.readouterr().err
+
+
+def _case(t, hook, x_stop=70.0):
+    log = np.zeros((t.size, len(CHANNELS)))
+    log[:, COL["t_s"]] = t
+    log[:, COL["hook_load_N"]] = hook
+    s = {"outcome": "stopped", "engaged": True, "t_engage_s": 0.1, "t_stop_s": float(t[-1]),
+         "peak_hook_load_kN": hook.max() / 1e3, "peak_hook_load_10hz_kN": hook.max() / 1e3,
+         "stopping_distance_m": x_stop, "peak_nlg_kN": 300.0, "peak_mlg_left_kN": 400.0, "peak_mlg_right_kN": 400.0,
+         "max_hook_stress_MPa": 600.0}
+    return s, log
+
+
+def test_validation_errors_measure_known_differences():
+    t = np.linspace(0.0, 2.5, 2501)
+    hook = 5e5 * np.sin(np.pi * np.clip(t - 0.1, 0.0, None) / 2.4) ** 2
+    fom, _ = _case(t, hook)
+    rom, rom_log = _case(t, 1.1 * hook, x_stop=71.4)
+    rom["peak_mlg_left_kN"] = 420.0
+    e = case_errors(rom, rom_log, fom, t, hook)
+    assert e["peak_hook_load_err"] == pytest.approx(0.1)
+    assert e["stopping_distance_err"] == pytest.approx(0.02)
+    assert e["gear_peak_err"] == pytest.approx(0.05)
+    assert e["hook_stress_err"] == 0.0
+    window = t >= 0.1
+    assert e["hook_load_nrmse"] == pytest.approx(np.sqrt(np.mean((0.1 * hook[window]) ** 2)) / hook.max())
+    assert not e["diverged"]
+    rom["outcome"] = "time limit"
+    assert case_errors(rom, rom_log, fom, t, hook)["diverged"]

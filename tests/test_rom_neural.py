@@ -1,0 +1,184 @@
+"""The neural ROM: torch and the numba runtime agree, training learns a known dynamical system, the
+ground frame allocates nothing, mirrors the main gears, monitors its envelope, and refuses a
+malformed artifact."""
+
+import numpy as np
+import pytest
+from numba.core.runtime import rtsys
+
+from rom.artifact import Artifact, ArtifactError
+from rom.features import INPUTS, OUTPUTS, ROMS, _point
+from rom.neural.runtime import net_from_arrays, net_rollout, new_scratch
+from rom.runtime import DIAG, ground_frame, ground_frames, ground_rom_from_artifact, new_ground_state
+from rom.sequences import Geometry, Sequence
+
+torch = pytest.importorskip("torch")
+
+from rom.neural.network import LatentGRU  # noqa: E402
+from rom.neural.train import train_rom  # noqa: E402
+
+GEOMETRY = Geometry({"nose": (5.0, 0.0, 2.0), "main_left": (-0.6, -1.75, 2.0), "main_right": (-0.6, 1.75, 2.0)},
+                    (-3.5, 0.0, 0.9), (-5.3, 0.0, 2.2), (10.0, 22.0, 34.0, 46.0), 16.5, 14000.0)
+
+
+def _random_arrays(rom: str, seed: int, hidden: int = 8, width: int = 12) -> dict:
+    torch.manual_seed(seed)
+    net = LatentGRU(len(INPUTS[rom]), len(OUTPUTS[rom]), hidden, width)
+    arrays = net.export()
+    rng = np.random.default_rng(seed)
+    n_in, n_out = len(INPUTS[rom]), len(OUTPUTS[rom])
+    arrays.update(x_mean=rng.normal(size=n_in), x_std=rng.uniform(0.5, 2.0, n_in), y_mean=rng.normal(size=n_out),
+                  y_std=rng.uniform(0.5, 2.0, n_out), x_min=np.full(n_in, -1e3), x_max=np.full(n_in, 1e3))
+    return arrays
+
+
+def _artifact(components=None, meta=None) -> Artifact:
+    comps = components or {rom: _random_arrays(rom, k) for k, rom in enumerate(ROMS)}
+    return Artifact("neural", comps, meta or {"geometry": GEOMETRY.to_meta()}, "test.h5")
+
+
+def test_numba_forward_pass_matches_torch():
+    arrays = _random_arrays("arrest", 3, hidden=16, width=24)
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(400, len(INPUTS["arrest"]))) * 3.0
+    net = net_from_arrays(arrays)
+    y = np.zeros((400, len(OUTPUTS["arrest"])))
+    net_rollout(net, new_scratch(net), x, y)
+    ref = LatentGRU.from_arrays(arrays)
+    with torch.no_grad():
+        xn = torch.from_numpy((x - arrays["x_mean"]) / arrays["x_std"])[None]
+        yn, _ = ref(xn)
+    y_torch = arrays["y_mean"] + arrays["y_std"] * yn[0].numpy()
+    np.testing.assert_allclose(y, y_torch, rtol=0.0, atol=1e-5 * np.abs(y_torch).max())
+
+
+def test_training_learns_a_first_order_lag_in_closed_rollout():
+    """y = a first-order lag of a random input (tau = 20 frames): the latent state must carry it; the
+    rollout from rest (the state never sees y) ends well under the output's spread."""
+    rng = np.random.default_rng(1)
+    seqs = []
+    for k in range(6):
+        u = np.cumsum(rng.normal(size=300)) * 0.1
+        y = np.zeros(300)
+        for i in range(1, 300):
+            y[i] = y[i - 1] + (u[i] - y[i - 1]) / 20.0
+        x = np.zeros((300, len(INPUTS["nose"])))
+        x[:, 0] = u
+        out = np.zeros((300, len(OUTPUTS["nose"])))
+        out[:, 6] = y  # tire_N
+        seqs.append(Sequence("nose", f"s{k}", np.arange(300) * 1e-3, x, out))
+    arrays, record = train_rom("nose", seqs, epochs=60, seed=0)
+    net = net_from_arrays(arrays)
+    y_hat = np.zeros_like(seqs[0].outputs)
+    net_rollout(net, new_scratch(net), seqs[0].inputs, y_hat)
+    err = np.sqrt(np.mean((y_hat[:, 6] - seqs[0].outputs[:, 6]) ** 2)) / seqs[0].outputs[:, 6].std()
+    assert err < 0.3, err
+    assert record["final_loss"] < 0.2
+
+
+def _airframe(y=0.0, roll=0.0, depth=-2.2, vx=60.0):
+    x = np.zeros(13)
+    x[0], x[1], x[2], x[3], x[5] = 30.0, y, depth, vx, 3.0
+    c, s = np.cos(roll / 2), np.sin(roll / 2)
+    x[6], x[7] = c, s
+    r = np.array([[1.0, 0.0, 0.0], [0.0, np.cos(roll), -np.sin(roll)], [0.0, np.sin(roll), np.cos(roll)]])
+    return x, r
+
+
+def _allocations(rom, n: int) -> int:
+    """NRT allocations of one compiled call stepping n frames (the call's own argument handling
+    included, the same for every n)."""
+    st = new_ground_state(rom, 0.0, 14000.0)
+    x, r = _airframe()
+    xs = np.tile(x, (n, 1))
+    xs[:, 0] += np.arange(n) * 0.06
+    rs, ts, out = np.tile(r, (n, 1, 1)), np.arange(n) * 1e-3, np.zeros((n, 6))
+    before = rtsys.get_allocation_stats()
+    ground_frames(rom, st, ts, xs, rs, out)
+    after = rtsys.get_allocation_stats()
+    return after.alloc - before.alloc
+
+
+def test_ground_frames_allocate_nothing_in_steady_state():
+    rom = ground_rom_from_artifact(_artifact())
+    _allocations(rom, 10)  # compile
+    assert _allocations(rom, 10000) == _allocations(rom, 10)
+
+
+def test_main_gears_mirror_each_other_in_a_symmetric_state():
+    rom = ground_rom_from_artifact(_artifact())
+    st = new_ground_state(rom, 0.0, 14000.0)
+    x, r = _airframe()
+    for k in range(50):
+        ground_frame(rom, st, k * 1e-3, x, r)
+    left, right = st.component_wrench[1], st.component_wrench[2]
+    np.testing.assert_allclose(right, left * np.array([1, -1, 1, -1, 1, -1]), rtol=1e-12, atol=1e-9)
+    assert st.diag[DIAG["main_left_tire_lat_N"]] == pytest.approx(-st.diag[DIAG["main_right_tire_lat_N"]])
+
+
+def test_rigid_point_velocity_is_the_derivative_of_its_position():
+    rng = np.random.default_rng(4)
+    w, v, p_b = rng.normal(size=3), rng.normal(size=3), np.array([-3.5, 0.2, 0.9])
+    from scipy.spatial.transform import Rotation
+
+    def state(t):
+        r = Rotation.from_rotvec(w * t).as_matrix()
+        x = np.zeros(13)
+        x[:3], x[3:6], x[10:13] = v * t, v, r.T @ w  # body rates: R^T omega
+        return x, r
+
+    x, r = state(0.3)
+    h = 1e-6
+    pa, pb = np.array(_point(*state(0.3 + h), p_b)[:3]), np.array(_point(*state(0.3 - h), p_b)[:3])
+    np.testing.assert_allclose(np.array(_point(x, r, p_b)[3:]), (pa - pb) / (2 * h), atol=1e-6)
+
+
+def test_the_envelope_monitor_counts_frames_outside_the_training_range():
+    comps = {rom: _random_arrays(rom, k) for k, rom in enumerate(ROMS)}
+    comps["nose"]["x_min"][0], comps["nose"]["x_max"][0] = -1.0, 0.0  # depth of the nose tire point [m]
+    rom = ground_rom_from_artifact(_artifact(comps))
+    st = new_ground_state(rom, 0.0, 14000.0)
+    x, r = _airframe(depth=-2.2)
+    for k in range(20):
+        ground_frame(rom, st, k * 1e-3, x, r)
+    assert st.outside[0] == 0
+    x[2] = 1.0  # the airframe 1 m into the deck: the nose tire point far below it
+    for k in range(20, 30):
+        ground_frame(rom, st, k * 1e-3, x, r)
+    assert st.outside[0] == 10 and st.first_outside_feature[0] == 0
+    assert st.first_outside_t[0] == pytest.approx(0.020)
+
+
+def test_a_malformed_neural_artifact_is_refused_clearly():
+    comps = {rom: _random_arrays(rom, k) for k, rom in enumerate(ROMS)}
+    del comps["arrest"]
+    with pytest.raises(ArtifactError, match="no 'arrest' component"):
+        ground_rom_from_artifact(_artifact(comps))
+    comps = {rom: _random_arrays(rom, k) for k, rom in enumerate(ROMS)}
+    comps["nose"] = _random_arrays("arrest", 0)
+    with pytest.raises(ArtifactError, match="'nose' maps 15 inputs"):
+        ground_rom_from_artifact(_artifact(comps))
+    with pytest.raises(ArtifactError, match="geometry"):
+        ground_rom_from_artifact(_artifact(meta={"provenance": {}}))
+
+
+def test_geometric_payout_is_the_rigid_pendant_payout_and_its_rate_the_derivative():
+    """Centred throat dx past the wire: payout sqrt(dx^2 + l0^2) - l0; the rate is its time derivative."""
+    from rom.features import arrest_features
+
+    l0, throat_b = 16.5, np.array([-5.3, 0.0, 2.2])
+    out = np.zeros(15)
+
+    def features(t):
+        x, r = _airframe(vx=60.0)
+        x[0] = 40.0 + 60.0 * t
+        arrest_features(x, r, np.array(GEOMETRY.pivot_b), throat_b, 0.0, 10.0, l0, 14000.0, out)
+        return out.copy(), x[0] + throat_b[0] - 10.0
+
+    f, dx = features(0.5)
+    assert f[13] == pytest.approx(np.hypot(dx, l0) - l0, rel=1e-12)
+    h = 1e-6
+    assert f[14] == pytest.approx((features(0.5 + h)[0][13] - features(0.5 - h)[0][13]) / (2 * h), rel=1e-6)
+    x, r = _airframe()
+    arrest_features(x, r, np.array(GEOMETRY.pivot_b), throat_b, 0.0, 200.0, l0, 14000.0, out)  # short of the wire
+    assert out[13] == 0.0 and out[14] == 0.0
