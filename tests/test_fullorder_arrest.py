@@ -72,6 +72,7 @@ def test_trap_energy_balances(table5):
     assert abs(table5.summary["energy_balance_error"]) < 0.02
 
 
+@pytest.mark.slow
 def test_roll_at_engagement_loads_the_lower_main_gear_more(cfg):
     """Paper 3.2.3: rolled 0.3 deg at engagement, the left main gear takes more load than the right
     (left wing down is a negative roll angle in the body frame FRD)."""
