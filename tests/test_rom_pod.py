@@ -4,6 +4,7 @@ projected internal force of a cable's training snapshots to the tolerance asked.
 
 import numpy as np
 import pytest
+from numba.core.runtime import rtsys
 
 from fullorder.assembly import assemble
 from fullorder.integrators.generalized_alpha import newmark
@@ -12,6 +13,7 @@ from fullorder.reference_cases import Cable
 from fullorder.solver import Solver
 from rom.pod.basis import pod_basis
 from rom.pod.ecsw import ecsw_weights, projected_element_forces
+from rom.pod.reduced import full_displacement, initialize_reduced, new_reduced_state, reduced_model, reduced_run
 
 
 def test_pod_of_a_rank_three_set_is_exact_and_mass_orthonormal():
@@ -82,3 +84,67 @@ def test_ecsw_recovers_a_sparse_exact_combination():
     w = ecsw_weights(g, g @ xi, tol=1e-10)
     assert w.residual <= 1e-10
     assert set(w.elements) <= {3, 17, 40}
+
+
+def _mid_y_fullorder(model, u):
+    return u[:, model.dof[20, 1]]
+
+
+def _reduced_history(model, basis, elements, weights, n_steps):
+    rm = reduced_model(model, basis, {"bars": (elements, weights)})
+    rs = new_reduced_state(rm)
+    initialize_reduced(rm, rs)
+    q = np.zeros((n_steps, basis.shape[1]))
+    done = reduced_run(rm, rs, 2e-4, 0.25, 0.5, 1e-10, 1e-7, 25, n_steps, q)
+    assert done == n_steps
+    return rm, rs, full_displacement(rm, q)
+
+
+def test_galerkin_step_on_the_full_basis_and_every_element_is_the_full_order_step(cable_snapshots):
+    """With every free dof as a mode and every element at weight 1, the reduced step is the
+    full-order Newmark step: same displacements to the solvers' tolerance."""
+    model, u, _ = cable_snapshots
+    basis = np.zeros((model.n_dof, model.free.size))
+    basis[model.free, np.arange(model.free.size)] = 1.0 / np.sqrt(model.mass[model.free])
+    n_bars = model.bars.ea.size
+    _, _, u_rom = _reduced_history(model, basis, np.arange(n_bars), np.ones(n_bars), 300)
+    np.testing.assert_allclose(u_rom, u, atol=1e-7 * np.abs(u).max())
+
+
+def test_pod_ecsw_reproduces_the_training_case_it_was_built_from(cable_snapshots):
+    model, u, v = cable_snapshots
+    pod = pod_basis(u[::3], model.mass, energy_tol=1e-8)
+    g = projected_element_forces(model, "bars", pod.modes, u[::3], v[::3])
+    w = ecsw_weights(g, tol=1e-4)
+    assert w.elements.size < model.bars.ea.size
+    _, _, u_rom = _reduced_history(model, pod.modes, w.elements, w.weights, 300)
+    y, y_rom = _mid_y_fullorder(model, u), _mid_y_fullorder(model, u_rom)
+    assert np.max(np.abs(y_rom - y)) <= 2e-3 * np.max(np.abs(y))  # measured 8e-4 (POD truncation)
+
+
+def test_reduced_stepping_allocates_nothing(cable_snapshots):
+    model, u, v = cable_snapshots
+    pod = pod_basis(u[::3], model.mass, energy_tol=1e-8)
+    w = ecsw_weights(projected_element_forces(model, "bars", pod.modes, u[::3], v[::3]), tol=1e-3)
+    rm = reduced_model(model, pod.modes, {"bars": (w.elements, w.weights)})
+
+    def allocations(n):
+        rs = new_reduced_state(rm)
+        initialize_reduced(rm, rs)
+        q = np.zeros((n, pod.modes.shape[1]))
+        before = rtsys.get_allocation_stats()
+        reduced_run(rm, rs, 2e-4, 0.25, 0.5, 1e-10, 1e-7, 25, n, q)
+        return rtsys.get_allocation_stats().alloc - before.alloc
+
+    allocations(5)  # compile
+    assert allocations(200) == allocations(5)
+
+
+def test_reduced_model_refuses_what_it_cannot_reduce(cable_snapshots):
+    model, u, _ = cable_snapshots
+    with pytest.raises(ValueError, match="only bars"):
+        reduced_model(model, np.eye(model.n_dof)[:, :3], {"springs": ([0], [1.0])})
+    with pytest.raises(ValueError, match="basis must be"):
+        reduced_model(model, np.eye(5), {"bars": ([0], [1.0])})
+    with pytest.raises(ValueError, match="positive weights"):
+        reduced_model(model, np.eye(model.n_dof)[:, :3], {"bars": ([0, 1], [1.0, 0.0])})
