@@ -306,12 +306,11 @@ def _bench_datagen(args) -> int:
 def cmd_train(args) -> int:
     from .training import DEFAULT_EPOCHS, DEFAULT_SEED, train_artifact
 
-    say = (lambda m: None) if args.json else (lambda m: print(m, file=sys.stderr))
+    say = lambda m: print(m, file=sys.stderr)  # noqa: E731  (stderr: the JSON stays alone on stdout)
 
     def progress(rom: str, epoch: int, epochs: int, loss: float) -> None:
-        if not args.json:
-            print(f"\r{rom}: epoch {epoch}/{epochs}, loss {loss:.4g}", end="\n" if epoch == epochs else "",
-                  file=sys.stderr, flush=True)
+        print(f"\r{rom}: epoch {epoch}/{epochs}, loss {loss:.4g}", end="\n" if epoch == epochs else "",
+              file=sys.stderr, flush=True)
 
     t0 = time.perf_counter()
     meta = train_artifact(_load(args), args.data, args.kind, args.out, heldout=args.heldout,

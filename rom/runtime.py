@@ -5,7 +5,10 @@ component together, from the airframe's state to the ground wrench on it.
 `new_ground_state` preallocates its mutable state; `ground_frame(model, state, t, x, r)` is the
 frame. Frame and state layout: rom/features.py. The wire ahead follows the full-order model's rule:
 the one the throat (taken at the hook's deployed angle) has not passed by PASSED_WIRE_M; once the
-hook load passes ENGAGED_LOAD_N the wire is caught and stays.
+throat is past it and the hook load passes ENGAGED_LOAD_N the wire is caught and stays. Further
+ahead of the wire than any training run started, the distance to it is held at that farthest
+distance: the hook and the wire cannot feel each other there, and the net is not asked to
+extrapolate in a feature that does not matter.
 
 Envelope monitor: a feature outside the range seen in training (widened by ENVELOPE_MARGIN of
 that range) counts an out-of-envelope frame for its component; the first one's time and feature are
@@ -29,6 +32,7 @@ PASSED_WIRE_M = 1.0
 ENGAGED_LOAD_N = 2.0e4
 ENVELOPE_MARGIN = 0.05
 N_GEAR_OUT, N_ARREST_OUT = len(OUTPUTS["nose"]), len(OUTPUTS["arrest"])
+PAST_WIRE, PAYOUT_GEO = ARREST_INPUTS.index("past_wire_m"), ARREST_INPUTS.index("payout_geo_m")
 # The frame's diagnostics (GroundState.diag): each gear's, then the arrest's.
 DIAGNOSTICS = (*(f"{g}_{d}" for g in GEARS for d in GEAR_DIAGNOSTICS), *ARREST_DIAGNOSTICS)
 DIAG = {n: i for i, n in enumerate(DIAGNOSTICS)}
@@ -48,6 +52,7 @@ class GroundRom(NamedTuple):
     gear_hi: np.ndarray
     arrest_lo: np.ndarray       # (n_arrest_in,)
     arrest_hi: np.ndarray
+    past_wire_floor_m: float    # farthest ahead of the wire seen in training (past_wire_m < 0)
 
 
 class GroundState(NamedTuple):
@@ -98,7 +103,7 @@ def ground_rom_from_artifact(art: Artifact) -> GroundRom:
                      np.array([geo.gear_points_b[g] for g in GEARS], float), np.array(geo.pivot_b, float),
                      np.array(geo.throat_b, float), np.array(geo.wires_x_m, float), geo.sheave_half_span_m,
                      np.array([env["nose"][0], env["main"][0]]), np.array([env["nose"][1], env["main"][1]]),
-                     env["arrest"][0], env["arrest"][1])
+                     env["arrest"][0], env["arrest"][1], float(art.components["arrest"]["x_min"][PAST_WIRE]))
 
 
 def load_ground_rom(path) -> tuple[GroundRom, Artifact]:
@@ -167,13 +172,14 @@ def ground_frame(model, st, t, x, r):
     x_wire = model.wires_x_m[st.wire[0]] if st.wire[0] >= 0 else np.nan
     arrest_features(x, r, model.pivot_b, model.throat_b, st.yaw0[0], x_wire, model.sheave_half_span_m,
                     st.weight_setting_kg[0], st.x_arrest)
+    st.x_arrest[PAST_WIRE] = max(st.x_arrest[PAST_WIRE], model.past_wire_floor_m)
     _check_envelope(st, 3, t, st.x_arrest, model.arrest_lo, model.arrest_hi)
     net_step(model.arrest, st.scratch[3], st.x_arrest, st.y_arrest)
     _to_frame(r, st.y_arrest, NO_MIRROR, st.component_wrench[3])
     base = 3 * (N_GEAR_OUT - 6)
     for k in range(N_ARREST_OUT - 6):
         st.diag[base + k] = st.y_arrest[6 + k]
-    if st.diag[base] > ENGAGED_LOAD_N:
+    if st.diag[base] > ENGAGED_LOAD_N and st.x_arrest[PAYOUT_GEO] > 0.0:  # the throat is past the wire
         st.engaged[0] = 1
     for i in range(6):
         st.wrench[i] = (st.component_wrench[0, i] + st.component_wrench[1, i] + st.component_wrench[2, i]

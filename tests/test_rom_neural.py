@@ -182,3 +182,38 @@ def test_geometric_payout_is_the_rigid_pendant_payout_and_its_rate_the_derivativ
     x, r = _airframe()
     arrest_features(x, r, np.array(GEOMETRY.pivot_b), throat_b, 0.0, 200.0, l0, 14000.0, out)  # short of the wire
     assert out[13] == 0.0 and out[14] == 0.0
+
+
+def _loaded_hook_rom(past_wire_range_m: tuple):
+    """Nets with random weights, the arrest net's hook load held at 100 kN whatever it sees."""
+    comps = {rom: _random_arrays(rom, k) for k, rom in enumerate(ROMS)}
+    hook = OUTPUTS["arrest"].index("hook_load_N")
+    comps["arrest"]["w2"][hook] = 0.0
+    comps["arrest"]["b2"][hook] = 0.0
+    comps["arrest"]["y_mean"][hook], comps["arrest"]["y_std"][hook] = 1.0e5, 1.0
+    comps["arrest"]["x_min"][0], comps["arrest"]["x_max"][0] = past_wire_range_m
+    return ground_rom_from_artifact(_artifact(comps))
+
+
+def test_the_wire_is_caught_only_once_the_throat_is_past_it():
+    """A hook load over 20 kN before the throat reaches the wire is not an engagement (wire 1 at
+    10 m; the throat is 5.3 m behind the CG)."""
+    rom = _loaded_hook_rom((-1e3, 1e3))
+    st = new_ground_state(rom, 0.0, 14000.0)
+    x, r = _airframe(vx=60.0)
+    for k, cg_x in enumerate((0.0, 10.0, 15.0)):  # throat 15.3 m and 5.3 m short of the wire
+        x[0] = cg_x
+        ground_frame(rom, st, k * 1e-3, x, r)
+        assert st.engaged[0] == 0 and st.diag[DIAG["hook_load_N"]] == pytest.approx(1.0e5)
+    x[0] = 15.5  # the throat 0.2 m past the wire
+    ground_frame(rom, st, 3e-3, x, r)
+    assert st.engaged[0] == 1 and st.wire[0] == 0
+
+
+def test_farther_ahead_of_the_wire_than_training_the_distance_is_held_at_the_farthest_seen():
+    rom = _loaded_hook_rom((-20.0, 0.0))  # the monitor's range: -21 m to 1 m
+    st = new_ground_state(rom, 0.0, 14000.0)
+    x, r = _airframe(vx=60.0)
+    x[0] = -40.0  # the pivot 53.5 m ahead of wire 1
+    ground_frame(rom, st, 0.0, x, r)
+    assert st.x_arrest[0] == -20.0 and st.outside[3] == 0

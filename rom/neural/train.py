@@ -6,6 +6,7 @@ chunks, Adam with a cosine learning-rate decay, fixed seeds."""
 from __future__ import annotations
 
 import math
+import sys
 import time
 
 import numpy as np
@@ -115,33 +116,42 @@ def train_rom(rom: str, seqs: list, epochs: int, seed: int, lr: float = 3e-3, pr
     return arrays, record
 
 
+def _report_tenths(rom: str, epoch: int, epochs: int, loss: float) -> None:
+    """A worker's progress on stderr, every tenth of its epochs."""
+    if epoch == epochs or epoch % max(1, epochs // 10) == 0:
+        print(f"{rom}: epoch {epoch}/{epochs}, loss {loss:.4g}", file=sys.stderr, flush=True)
+
+
 def _train_one(args) -> tuple[dict, dict]:
     import torch
 
     torch.set_num_threads(1)
-    rom, seqs, epochs, seed = args
-    return train_rom(rom, seqs, epochs, seed)
+    rom, seqs, epochs, seed, report = args
+    return train_rom(rom, seqs, epochs, seed, progress=_report_tenths if report else None)
 
 
 def train_neural(ts: TrainingSet, epochs: int, seed: int, workers: int = 1, progress=None) -> tuple[dict, dict]:
     """Every ROM of the set: (components {rom: arrays}, {rom: training record}). Each ROM has its own
     seed (seed + its index), so the result does not depend on `workers` (parallel processes, one
-    thread each; progress then reports ROMs as they finish, as epoch = epochs)."""
+    thread each; each then reports its progress on stderr every tenth of its epochs, and `progress`
+    hears of each ROM as it finishes, as epoch = epochs)."""
     for rom in ROMS:
         if not ts.sequences[rom]:
             raise ValueError(f"the dataset has no runs for the {rom} ROM")
-    jobs = [(rom, ts.sequences[rom], epochs, seed + k) for k, rom in enumerate(ROMS)]
+    jobs = [(rom, ts.sequences[rom], epochs, seed + k, progress is not None) for k, rom in enumerate(ROMS)]
     if workers <= 1:
-        results = [train_rom(*job, progress=progress) for job in jobs]
+        results = [train_rom(*job[:4], progress=progress) for job in jobs]
     else:
         from concurrent.futures import ProcessPoolExecutor
         import multiprocessing as mp
 
         with ProcessPoolExecutor(min(workers, len(jobs)), mp_context=mp.get_context("spawn")) as pool:
-            futures = [pool.submit(_train_one, job) for job in jobs]
+            # The costliest ROM first (frames x latent width squared), so it is not left for last.
+            cost = {job[0]: sum(len(s.inputs) for s in job[1]) * SIZES[job[0]][0] ** 2 for job in jobs}
+            futures = {job[0]: pool.submit(_train_one, job) for job in sorted(jobs, key=lambda j: -cost[j[0]])}
             results = []
-            for job, fut in zip(jobs, futures):
-                results.append(fut.result())
+            for job in jobs:
+                results.append(futures[job[0]].result())
                 if progress is not None:
                     progress(job[0], epochs, epochs, results[-1][1]["final_loss"])
     return ({rom: res[0] for rom, res in zip(ROMS, results)}, {rom: res[1] for rom, res in zip(ROMS, results)})
