@@ -38,7 +38,6 @@ class ReducedModel(NamedTuple):
     sample: FEModel            # the sampled elements, weighted, on the nodes they touch
     sample_basis: np.ndarray   # (sample n_dof, r) Phi rows of the sampled mesh's dofs
     sample_ref: np.ndarray     # (sample n_dof,) u_ref on the sampled mesh
-    sample_free: np.ndarray    # (sample n_free,) sampled dofs in the sample's band order
     elements: np.ndarray       # (k,) int sampled bars (indices into the full model's bars)
     weights: np.ndarray        # (k,) ECSW weights
 
@@ -108,7 +107,7 @@ def reduced_model(model: FEModel, basis: np.ndarray, elements: dict, u_ref: np.n
         basis=phi, u_ref=u0, mass_r=phi.T @ (model.mass[:, None] * phi), gravity_r=phi.T @ weight,
         load_times=model.load_times, load_r=np.ascontiguousarray(phi[model.load_dofs]),
         load_values=model.load_values, sample=sample, sample_basis=np.ascontiguousarray(phi[rows]),
-        sample_ref=np.ascontiguousarray(u0[rows]), sample_free=sample.free, elements=np.asarray(index, np.int64),
+        sample_ref=np.ascontiguousarray(u0[rows]), elements=np.asarray(index, np.int64),
         weights=np.asarray(xi, float))
 
 
@@ -172,7 +171,7 @@ def _reduced_forces(rm, rs, ck, cc):
     if not with_matrix:
         return
     band = rm.sample.band
-    free = rm.sample_free
+    free = rm.sample.free
     nf = free.shape[0]
     work = rs.tangent_work
     work[:] = 0.0
