@@ -27,7 +27,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .components.arresting_gear import ArrestingGearParts, add_arresting_gear
-from .components.hook import HookParts, add_hook
+from .components.hook import HookParts, add_hook, add_throat_contact
 from .components.landing_gear import LandingGearParts, add_landing_gear
 from .elements.rotation import rot_log
 from .integrators.generalized_alpha import generalized_alpha, hht, newmark
@@ -193,11 +193,7 @@ def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: 
     if wire_index >= 0 and "wire" in parts:
         wire = add_arresting_gear(b, setup.arresting_gear, setup.wires_x_m[wire_index], y_fine_m)
         ranges["wire"] = (n_aircraft, len(b.nodes))
-        con = setup.hook["contact"]
-        radius = con["throat_radius_m"] + 0.5 * setup.arresting_gear["pendant"]["diameter_m"]
-        group = b.add_cable_contact(hook.throat, wire.fine, radius, con["cable_stiffness_N_m"], capture=True,
-                                    damping=con["cable_damping_N_s_m2"], friction=con["cable_friction"],
-                                    slip_velocity=con["cable_slip_velocity_mps"], onset=2e-3)
+        group = add_throat_contact(b, setup.hook, setup.arresting_gear, hook.throat, wire.fine)
     else:
         wire_index = -1
     model = b.build()
@@ -207,6 +203,30 @@ def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: 
     hook_beams = np.array(hook.beams if hook is not None else [], dtype=np.int64)
     return _Built(model, body, gears, hook, wire, wire_index, group, n_aircraft, hook_beams, *attached, ranges, probes)
 
+
+
+@dataclass(frozen=True)
+class WireModel:
+    """One wire's arresting gear with the hook's throat as a massless node whose three dofs are
+    prescribed (model.pres_dofs, x y z): the arresting gear as a component driven by the throat's path."""
+    model: FEModel
+    throat: int
+    group: int
+    wire: ArrestingGearParts
+    throat_start_m: np.ndarray   # (3,) the throat node's reference position
+
+
+def build_wire_model(setup: ArrestSetup, wire_index: int, y_fine_m: float, throat_start_m) -> WireModel:
+    """The arresting gear of wire `wire_index` (fine pendant elements around y_fine_m) and a throat
+    node at throat_start_m [m, landing-area frame], its displacement given at each step."""
+    b = ModelBuilder(gravity=(0.0, 0.0, GRAVITY_MPS2))
+    start = np.asarray(throat_start_m, float)
+    throat = b.add_node(start, 3)
+    for c in range(3):
+        b.prescribe(throat, c, [0.0, 1.0], [0.0, 0.0])
+    wire = add_arresting_gear(b, setup.arresting_gear, setup.wires_x_m[wire_index], y_fine_m)
+    group = add_throat_contact(b, setup.hook, setup.arresting_gear, throat, wire.fine)
+    return WireModel(b.build(), throat, group, wire, start)
 
 def _attached_share(b: ModelBuilder, body: int, spin_nodes: set, n_aircraft: int) -> tuple[float, np.ndarray]:
     """Mass [kg] and inertia about the CG [kg m^2, model frame] of the gears and the hook: Table 2's

@@ -509,38 +509,6 @@ class ModelBuilder:
         for k, m in enumerate(self.node_mass):
             for c in range(self.node_ndof[k]):
                 mass[dof[k, c]] = m[c]
-        constrained = {int(dof[k, c]) for k, c in self.fixed} | {int(dof[k, c]) for k, c, *_ in self.prescribed}
-        free = np.array([d for d in range(n) if d not in constrained], dtype=np.int64)
-        # Connectivity graph of the free dofs, reordered by reverse Cuthill-McKee for a narrow band.
-        pairs = []
-        for i, j, *_ in self.bars:
-            pairs.append((i, j))
-        for i, j, *_ in self.springs:
-            if j >= 0:
-                pairs.append((i, j))
-        for node, a, b, *_ in self.segment_contacts:
-            pairs += [(node, a), (node, b), (a, b)]
-        for i, j, *_ in self.beams:
-            pairs.append((i, j))
-        for items in (self.joints, self.sheave_cables, self.struts, self.tires, self.torsion_springs):
-            for i, j, *_ in items:
-                pairs.append((i, j))
-        rows, cols = [], []
-        for k in range(n_nodes):
-            ds = dof[k, : self.node_ndof[k]]
-            rows += [a for a in ds for _ in ds]
-            cols += [b for _ in ds for b in ds]
-        for i, j in pairs:
-            di, dj = dof[i, : self.node_ndof[i]], dof[j, : self.node_ndof[j]]
-            rows += [a for a in di for _ in dj] + [b for _ in di for b in dj]
-            cols += [b for _ in di for b in dj] + [a for a in di for _ in dj]
-        graph = scipy.sparse.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))[free][:, free]
-        order = scipy.sparse.csgraph.reverse_cuthill_mckee(graph.tocsr(), symmetric_mode=True)
-        free = free[order]
-        free_index = -np.ones(n, dtype=np.int64)
-        free_index[free] = np.arange(free.size)
-        coo = graph[order][:, order].tocoo()
-        band = int(np.max(np.abs(coo.row - coo.col))) if coo.nnz else 0
 
         def stack(items, k, dtype=float, shape=(0,)):
             return np.array([it[k] for it in items], dtype=dtype) if items else np.zeros(shape, dtype)
@@ -597,10 +565,43 @@ class ModelBuilder:
                           np.array([j[6] for j in jt]).reshape(-1, 3), stack(jt, 7))
         load_times, load_dofs, load_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.loads])
         pres_times, pres_dofs, pres_values = _merge_tables([(dof[k, c], t, v) for k, c, t, v in self.prescribed])
+        constrained = {int(dof[k, c]) for k, c in self.fixed} | {int(dof[k, c]) for k, c, *_ in self.prescribed}
+        free, free_index, band = free_ordering(dof, constrained, (bars, springs, segment_contacts, beams, joints,
+                                                                  sheave_cables, struts, tires, torsion))
         return FEModel(n, np.array(self.nodes).reshape(-1, 3), dof, mass, free, free_index, band, bars, springs,
                        contacts, segment_contacts, beams, rigid, joints, sheave_cables, struts, tires, torsion, np.asarray(self.gravity, float),
                        load_times, load_dofs, load_values,
                        pres_times, pres_dofs, pres_values)
+
+
+def free_ordering(dof: np.ndarray, constrained: set, element_sets) -> tuple[np.ndarray, np.ndarray, int]:
+    """The free dofs reordered by reverse Cuthill-McKee for a narrow band: (free, free_index, half
+    band). Every pair of nodes of an element (the columns of its set's `nodes`; -1 is an anchor) is
+    coupled, and so are the dofs of each node."""
+    n = int(dof.max()) + 1 if dof.size else 0
+    free = np.array([d for d in range(n) if d not in constrained], dtype=np.int64)
+    rows, cols = [], []
+    for k in range(dof.shape[0]):
+        ds = dof[k][dof[k] >= 0]
+        rows += [a for a in ds for _ in ds]
+        cols += [b for _ in ds for b in ds]
+    for elements in element_sets:
+        nodes = elements.nodes
+        for a in range(nodes.shape[1]):
+            for b in range(a + 1, nodes.shape[1]):
+                for i, j in nodes[:, [a, b]]:
+                    if i < 0 or j < 0:
+                        continue
+                    di, dj = dof[i][dof[i] >= 0], dof[j][dof[j] >= 0]
+                    rows += [x for x in di for _ in dj] + [y for _ in di for y in dj]
+                    cols += [y for _ in di for y in dj] + [x for x in di for _ in dj]
+    graph = scipy.sparse.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))[free][:, free]
+    order = scipy.sparse.csgraph.reverse_cuthill_mckee(graph.tocsr(), symmetric_mode=True)
+    free = free[order]
+    free_index = -np.ones(n, dtype=np.int64)
+    free_index[free] = np.arange(free.size)
+    coo = graph[order][:, order].tocoo()
+    return free, free_index, int(np.max(np.abs(coo.row - coo.col))) if coo.nnz else 0
 
 
 def _table_grid(x, y, what: str) -> np.ndarray:

@@ -56,7 +56,7 @@ def cable_snapshots():
 
 def test_ecsw_weights_are_sparse_non_negative_and_reproduce_the_projected_force(cable_snapshots):
     model, u, v = cable_snapshots
-    pod = pod_basis(u[::3], model.mass, energy_tol=1e-8)
+    pod = pod_basis(u[::3], model.mass, energy_tol=1e-8, dofs=model.free)
     g = projected_element_forces(model, "bars", pod.modes, u[::3], v[::3])
     for tol in (1e-2, 1e-3):
         w = ecsw_weights(g, tol=tol)
@@ -95,7 +95,7 @@ def _reduced_history(model, basis, elements, weights, n_steps):
     rs = new_reduced_state(rm)
     initialize_reduced(rm, rs)
     q = np.zeros((n_steps, basis.shape[1]))
-    done = reduced_run(rm, rs, 2e-4, 0.25, 0.5, 1e-10, 1e-7, 25, n_steps, q)
+    done = reduced_run(rm, rs, 2e-4, 0.25, 0.5, 1e-10, 1e-7, 25, 0, np.zeros((n_steps, 0)), q, np.zeros((n_steps, 0)))
     assert done == n_steps
     return rm, rs, full_displacement(rm, q)
 
@@ -113,7 +113,7 @@ def test_galerkin_step_on_the_full_basis_and_every_element_is_the_full_order_ste
 
 def test_pod_ecsw_reproduces_the_training_case_it_was_built_from(cable_snapshots):
     model, u, v = cable_snapshots
-    pod = pod_basis(u[::3], model.mass, energy_tol=1e-8)
+    pod = pod_basis(u[::3], model.mass, energy_tol=1e-8, dofs=model.free)
     g = projected_element_forces(model, "bars", pod.modes, u[::3], v[::3])
     w = ecsw_weights(g, tol=1e-4)
     assert w.elements.size < model.bars.ea.size
@@ -124,16 +124,16 @@ def test_pod_ecsw_reproduces_the_training_case_it_was_built_from(cable_snapshots
 
 def test_reduced_stepping_allocates_nothing(cable_snapshots):
     model, u, v = cable_snapshots
-    pod = pod_basis(u[::3], model.mass, energy_tol=1e-8)
+    pod = pod_basis(u[::3], model.mass, energy_tol=1e-8, dofs=model.free)
     w = ecsw_weights(projected_element_forces(model, "bars", pod.modes, u[::3], v[::3]), tol=1e-3)
     rm = reduced_model(model, pod.modes, {"bars": (w.elements, w.weights)})
 
     def allocations(n):
         rs = new_reduced_state(rm)
         initialize_reduced(rm, rs)
-        q = np.zeros((n, pod.modes.shape[1]))
+        q, none = np.zeros((n, pod.modes.shape[1])), np.zeros((n, 0))
         before = rtsys.get_allocation_stats()
-        reduced_run(rm, rs, 2e-4, 0.25, 0.5, 1e-10, 1e-7, 25, n, q)
+        reduced_run(rm, rs, 2e-4, 0.25, 0.5, 1e-10, 1e-7, 25, 0, none, q, none)
         return rtsys.get_allocation_stats().alloc - before.alloc
 
     allocations(5)  # compile
@@ -142,9 +142,109 @@ def test_reduced_stepping_allocates_nothing(cable_snapshots):
 
 def test_reduced_model_refuses_what_it_cannot_reduce(cable_snapshots):
     model, u, _ = cable_snapshots
-    with pytest.raises(ValueError, match="only bars"):
-        reduced_model(model, np.eye(model.n_dof)[:, :3], {"springs": ([0], [1.0])})
+    with pytest.raises(ValueError, match="only bars, springs"):
+        reduced_model(model, np.eye(model.n_dof)[:, :3], {"beams": ([0], [1.0])})
+    with pytest.raises(ValueError, match="zero on the fixed"):
+        reduced_model(model, np.eye(model.n_dof)[:, :3], {"bars": ([0], [1.0])})
     with pytest.raises(ValueError, match="basis must be"):
         reduced_model(model, np.eye(5), {"bars": ([0], [1.0])})
     with pytest.raises(ValueError, match="positive weights"):
-        reduced_model(model, np.eye(model.n_dof)[:, :3], {"bars": ([0, 1], [1.0, 0.0])})
+        reduced_model(model, np.eye(model.n_dof)[:, model.free[:3]], {"bars": ([0, 1], [1.0, 0.0])})
+
+
+# The arresting gear as a component (rom/pod/wire.py): the throat's path prescribed, the pendant's
+# force on it the interface force.
+
+@pytest.fixture(scope="module")
+def wire_case():
+    """Wire 1 caught 3 m ahead at 60 m/s, 1.5 m off centre, 0.3 s of run-out, full-order at 0.2 ms."""
+    from hil.config import load_config
+    from hil.scenario.arrest import arrest_setup
+    from rom.pod.wire import ThroatPath, run_wire_fullorder, wire_model
+    wm = wire_model(arrest_setup(load_config()))
+    t = np.linspace(0.0, 0.3, 301)
+    path = ThroatPath(t, np.column_stack([-3.0 + 60.0 * t - 40.0 * t ** 2, np.full_like(t, 1.5), -0.06 - 0.5 * t]),
+                      np.column_stack([60.0 - 80.0 * t, np.zeros_like(t), np.full_like(t, -0.5)]))
+    return wm, path, run_wire_fullorder(wm, path, 2e-4, snapshot_every=10)
+
+
+def _force_30hz(run):
+    from fullorder.arrest import lowpass
+    return lowpass(np.linalg.norm(run.force_N, axis=1), 2e-4, 30.0)
+
+
+def test_compact_model_weights_scale_each_elements_force(wire_case):
+    """The weighted compact model's internal force is the weighted sum of its elements' forces (each
+    assembled alone on the full model), at a deformed, moving state; the segment contacts whole."""
+    from fullorder.interface import SCALED_PARAMETERS, compact_model, subset_model
+    wm, _, run = wire_case
+    m = wm.model
+    u, v = run.u[-1], run.v[-1]
+    rng = np.random.default_rng(3)
+    take = {name: np.sort(rng.choice(getattr(m, name).nodes.shape[0], 2, replace=False)) for name in SCALED_PARAMETERS}
+    weights = {name: rng.uniform(0.3, 3.0, 2) for name in SCALED_PARAMETERS}
+    sample, nodes = compact_model(m, take, weights, segment_contacts=True)
+    rows = np.concatenate([m.dof[n][m.dof[n] >= 0] for n in nodes])
+    expected = np.zeros(m.n_dof)
+    f = np.zeros(m.n_dof)
+    for name in SCALED_PARAMETERS:
+        for e, w in zip(take[name], weights[name]):
+            sub = subset_model(m, **{name: [e]})
+            assemble(sub, new_state(sub), u, v, f, np.zeros((1, 1)), 0.0, 0.0)
+            expected += w * f
+    whole = m._replace(**{name: subset_model(m).__getattribute__(name) for name in SCALED_PARAMETERS})
+    st = new_state(whole)
+    st.segment_capture_t[:] = 0.0  # captured: the ring law
+    assemble(whole, st, u, v, f, st.matrix, 0.0, 0.0)
+    expected += f
+    sst = new_state(sample)
+    sst.segment_capture_t[:] = 0.0
+    got = np.zeros(sample.n_dof)
+    assemble(sample, sst, u[rows], v[rows], got, sst.matrix, 0.0, 0.0)
+    assert np.abs(expected).max() > 1e3
+    np.testing.assert_allclose(got, expected[rows], rtol=1e-12, atol=1e-9 * np.abs(expected).max())
+    assert np.all(expected[np.setdiff1d(np.arange(m.n_dof), rows)] == 0.0)
+    assert sample.mass.max() == 0.0 and sample.pres_dofs.size == 3  # the throat's, prescribed as in the model
+
+
+def test_wire_rom_on_the_full_basis_is_the_full_order_wire(wire_case):
+    """Every free dof a mode, every element at weight 1: the reduced step with the prescribed throat
+    is the full-order step, through the capture and the run-out (same interface force)."""
+    from rom.pod.wire import WireRom, run_wire_rom
+    wm, path, run = wire_case
+    m = wm.model
+    basis = np.zeros((m.n_dof, m.free.size))
+    basis[m.free, np.arange(m.free.size)] = 1.0 / np.sqrt(m.mass[m.free])
+    whole = {n: (np.arange(getattr(m, n).nodes.shape[0]), np.ones(getattr(m, n).nodes.shape[0]))
+             for n in ("bars", "contacts", "springs", "sheave_cables")}
+    rom = WireRom(reduced_model(m, basis, whole, segment_contacts=True), basis.shape[1], 1.0, {}, {})
+    got = run_wire_rom(rom, wm, path, 2e-4)
+    ref = _force_30hz(run)
+    assert np.abs(run.force_N).max() > 1e5  # it did catch the wire
+    # The throat strikes the pendant at 60 m/s and then rattles in its ring (a rigid path in a stiff
+    # penalty contact): within the solvers' tolerances (1e-8) the bounces move, so the contact must
+    # start at the same step and the run-out is compared at 30 Hz (measured 0.7 % of the peak).
+    def first_contact(r):
+        return int(np.argmax(np.abs(r.force_N).max(axis=1) > 0.0))
+    assert first_contact(got) == first_contact(run) > 0
+    assert np.abs(_force_30hz(got) - ref).max() <= 0.015 * ref.max()
+
+
+def test_wire_pod_ecsw_converges_to_the_full_order_wire_with_modes(wire_case):
+    """POD-ECSW of the run it was trained on: the 30 Hz hook load's error falls as modes are added
+    (measured: 23 modes 36 % peak, 15 % NRMSE; 66 modes 2.2 %, 2.1 %); ECSW samples a part of the
+    bars and deck supports with non-negative weights."""
+    from rom.pod.wire import run_wire_rom, train_wire_rom
+    wm, path, run = wire_case
+    ref = _force_30hz(run)
+    errors = []
+    for energy_tol in (1e-6, 1e-10):
+        rom = train_wire_rom(wm, [run], energy_tol=energy_tol, ecsw_tol=1e-3)
+        for name, (elements, weights) in rom.sampled.items():
+            assert np.all(weights > 0.0) and rom.ecsw_residual[name] <= 1e-3
+        got = _force_30hz(run_wire_rom(rom, wm, path, 2e-4))
+        errors.append((abs(got.max() / ref.max() - 1.0), np.sqrt(np.mean((got - ref) ** 2)) / ref.max(), rom))
+    (peak_few, nrmse_few, _), (peak_many, nrmse_many, rom) = errors
+    assert rom.sampled["bars"][0].size < wm.model.bars.nodes.shape[0]
+    assert peak_many < peak_few and nrmse_many < nrmse_few
+    assert peak_many <= 0.04 and nrmse_many <= 0.04

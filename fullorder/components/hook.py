@@ -113,3 +113,13 @@ def add_hook(b: ModelBuilder, body: int, hook: dict, geometry: dict, x_cg, r0) -
     parts += ["shank"] * g["shank_elements"] + ["point"]
     b.add_plane_contact(point, con["deck_stiffness_N_m"], damping=con["deck_damping_N_s_m2"], friction=con["deck_friction"], slip_velocity=0.05, onset=1e-3)
     return HookParts(tuple(lugs), yoke, throat, point, beams, parts, tuple(holds), centring, tuple(joints))
+
+
+def add_throat_contact(b: ModelBuilder, hook: dict, gear: dict, throat: int, pendant_nodes) -> int:
+    """The throat's capturing contact with a pendant given by its nodes (hook.toml [contact]; the
+    pendant's diameter from arresting_gear.toml). Returns the contact group."""
+    con = hook["contact"]
+    radius = con["throat_radius_m"] + 0.5 * gear["pendant"]["diameter_m"]
+    return b.add_cable_contact(throat, pendant_nodes, radius, con["cable_stiffness_N_m"], capture=True,
+                               damping=con["cable_damping_N_s_m2"], friction=con["cable_friction"],
+                               slip_velocity=con["cable_slip_velocity_mps"], onset=2e-3)

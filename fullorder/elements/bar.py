@@ -20,11 +20,12 @@ def bars_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
     Returns (strain energy [J], dissipated power [W]). scratch: (12,), blk: (3, 3).
     """
     bars = model.bars
+    x0, dof, free_index, band = model.x0, model.dof, model.free_index, model.band
     strain, power = 0.0, 0.0
     e, dv = scratch[6:9], scratch[9:12]
     for k in range(bars.ea.shape[0]):
         i, j = bars.nodes[k, 0], bars.nodes[k, 1]
-        length, ldot = chord(model, u, v, i, j, model.x0[i], scratch)
+        length, ldot = chord(x0, dof, u, v, i, j, x0[i], scratch)
         l0 = bars.rest_length[k]
         stiff = bars.ea[k] / l0
         n_el = stiff * (length - l0)
@@ -51,5 +52,5 @@ def bars_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
         with_matrix = ck != 0.0 or cc != 0.0
         if with_matrix:
             axial_blocks(e, stiff + k_rate, n / length, damp, damp / length, dv, ck, cc, blk)
-        add_axial(model, f, matrix, i, j, n, e, blk, with_matrix)
+        add_axial(dof, free_index, band, f, matrix, i, j, n, e, blk, with_matrix)
     return strain, power

@@ -49,18 +49,21 @@ def norm3(x):
 
 
 @njit(cache=True, inline="always")
-def chord(model, u, v, i, j, anchor, scratch):
+def chord(x0, dof, u, v, i, j, anchor, scratch):
     """Unit chord e (scratch[6:9]) from node i to node j (or to the fixed point `anchor` when j < 0),
-    relative velocity dv (scratch[9:12]); returns (length, rate of the length)."""
-    xi, xj, e, dv = scratch[0:3], scratch[3:6], scratch[6:9], scratch[9:12]
-    node_position(model, u, i, xi)
-    if j >= 0:
-        node_position(model, u, j, xj)
+    relative velocity dv (scratch[9:12]); returns (length, rate of the length). x0, dof: the model's.
+
+    The helpers that branch take the model's arrays rather than the model: numba increfs and
+    decrefs every array of a named tuple that is live across a branch, which cost about 1 us a call."""
+    e, dv = scratch[6:9], scratch[9:12]
     for c in range(3):
-        if j < 0:
-            xj[c] = anchor[c]
-        e[c] = xj[c] - xi[c]
-        dv[c] = (v[model.dof[j, c]] if j >= 0 else 0.0) - v[model.dof[i, c]]
+        xi = x0[i, c] + u[dof[i, c]]
+        if j >= 0:
+            e[c] = x0[j, c] + u[dof[j, c]] - xi
+            dv[c] = v[dof[j, c]] - v[dof[i, c]]
+        else:
+            e[c] = anchor[c] - xi
+            dv[c] = -v[dof[i, c]]
     length = norm3(e)
     for c in range(3):
         e[c] /= length
@@ -68,16 +71,27 @@ def chord(model, u, v, i, j, anchor, scratch):
 
 
 @njit(cache=True, inline="always")
-def add_axial(model, f, matrix, i, j, n, e, blk, with_matrix):
+def add_axial(dof, free_index, band, f, matrix, i, j, n, e, blk, with_matrix):
     """Scatter a two-node axial element: force n along e (tension positive) and its tangent block
-    (+ on the diagonal blocks, - off it); node j < 0 is a fixed anchor."""
+    (+ on the diagonal blocks, - off it); node j < 0 is a fixed anchor. dof, free_index, band: the model's."""
     for c in range(3):
-        f[model.dof[i, c]] -= n * e[c]
+        f[dof[i, c]] -= n * e[c]
         if j >= 0:
-            f[model.dof[j, c]] += n * e[c]
-    if with_matrix:
-        add_block(model, matrix, i, i, blk, 1.0)
-        if j >= 0:
-            add_block(model, matrix, j, j, blk, 1.0)
-            add_block(model, matrix, i, j, blk, -1.0)
-            add_block(model, matrix, j, i, blk, -1.0)
+            f[dof[j, c]] += n * e[c]
+    if not with_matrix:
+        return
+    for r in range(3):
+        pi = free_index[dof[i, r]]
+        pj = free_index[dof[j, r]] if j >= 0 else -1
+        for c in range(3):
+            qi = free_index[dof[i, c]]
+            qj = free_index[dof[j, c]] if j >= 0 else -1
+            b = blk[r, c]
+            if pi >= 0 and qi >= 0:
+                matrix[band + pi - qi, qi] += b
+            if pj >= 0 and qj >= 0:
+                matrix[band + pj - qj, qj] += b
+            if pi >= 0 and qj >= 0:
+                matrix[band + pi - qj, qj] -= b
+            if pj >= 0 and qi >= 0:
+                matrix[band + pj - qi, qi] -= b

@@ -55,11 +55,12 @@ def _shape(xs, ys, n, x):
 def springs_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
     """Add the springs' internal forces to f and ck K + cc C to matrix; returns (energy, power)."""
     sp = model.springs
+    x0, dof, free_index, band = model.x0, model.dof, model.free_index, model.band
     energy, power = 0.0, 0.0
     e, dv = scratch[6:9], scratch[9:12]
     for k in range(sp.rest_length.shape[0]):
         i, j = sp.nodes[k, 0], sp.nodes[k, 1]
-        length, rate = chord(model, u, v, i, j, sp.anchor[k], scratch)
+        length, rate = chord(x0, dof, u, v, i, j, sp.anchor[k], scratch)
         delta = length - sp.rest_length[k]
         n_tab = sp.table_len[k]
         fs, ks, es = table_value(sp.table_x[k], sp.table_f[k], n_tab, delta)
@@ -83,5 +84,5 @@ def springs_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
             k_shape = (sp.damping[k] * dphi * (sp.shortening_ratio[k] if rate < 0.0 else 1.0)
                        * math.copysign(mag, rate))
             axial_blocks(e, ks + k_shape, n / length, dfd + dff, (dfd + dff) / length, dv, ck, cc, blk)
-        add_axial(model, f, matrix, i, j, n, e, blk, with_matrix)
+        add_axial(dof, free_index, band, f, matrix, i, j, n, e, blk, with_matrix)
     return energy, power

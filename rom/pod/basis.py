@@ -21,13 +21,19 @@ class PodBasis(NamedTuple):
 
 
 def pod_basis(snapshots: np.ndarray, mass: np.ndarray, energy_tol: float = 1e-6,
-              max_modes: int | None = None) -> PodBasis:
+              max_modes: int | None = None, dofs: np.ndarray | None = None) -> PodBasis:
     """Modes of the snapshots (rows: states, columns: dofs, as the datasets store them) in the mass
-    inner product. energy_tol in (0, 1); max_modes caps r."""
+    inner product. energy_tol in (0, 1); max_modes caps r; dofs: only these are reduced (a model's
+    free dofs), the modes are exactly zero on the others."""
     u = np.asarray(snapshots, float)
     m = np.asarray(mass, float)
     if u.ndim != 2 or u.shape[1] != m.size:
         raise ValueError(f"snapshots must be (states, {m.size} dofs), got {u.shape}")
+    if dofs is not None:
+        sub = pod_basis(u[:, dofs], m[dofs], energy_tol, max_modes)
+        modes = np.zeros((m.size, sub.modes.shape[1]))
+        modes[dofs] = sub.modes
+        return sub._replace(modes=modes)
     if not 0.0 < energy_tol < 1.0:
         raise ValueError(f"energy_tol must be in (0, 1), got {energy_tol}")
     w = np.sqrt(np.maximum(m, MASS_FLOOR * m.max()))

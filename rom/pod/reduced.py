@@ -1,13 +1,16 @@
 """The online half of the POD-ECSW ROM: a Galerkin-projected Newmark-Newton step on the sampled
 elements only (the "reduced mesh"), with the full-order element kernels.
 
-Displacements are u = u_ref + Phi q with Phi (n_dof, r) M-orthonormal. The reduced balance at the
-step's end (Newmark; the FOM's fullorder/integrators/generalized_alpha.py with am = af = 0) is
+Displacements are u = u_ref + Phi q + u_p with Phi (n_dof, r) M-orthonormal and zero on the fixed and
+prescribed dofs, and u_p the prescribed dofs' displacements (the interface, kept physical: the
+caller gives them each step). The reduced balance at the step's end (Newmark; the FOM's
+fullorder/integrators/generalized_alpha.py with am = af = 0) is
   R(q1) = M_r qdd1 + sum_e xi_e Phi_e^T f_e(u1, v1) - Phi^T f_ext(t1) = 0,   M_r = Phi^T M Phi,
 solved by Newton on the r x r tangent cm M_r + Phi_s^T (K_s + cc C_s) Phi_s. The sampled elements with
-their ECSW weights xi form their own small model (`sampled_mesh`): the weights scale the elements'
-parameters (a bar's force is linear in EA and c), so one assembly of that model gives the weighted
-sum, and the online cost grows with the sampled elements and r, not with the full mesh.
+their ECSW weights xi form their own small model (fullorder.interface.compact_model): the weights
+scale the parameters each element's force is linear in, so one assembly of that model gives the
+weighted sum, and the online cost grows with the sampled elements and r, not with the full mesh.
+Elements kept whole (weight 1) give the exact force on the prescribed dofs: the interface force.
 """
 
 from __future__ import annotations
@@ -20,10 +23,11 @@ import numpy as np
 from numba import njit
 
 from fullorder.assembly import assemble, table_at
+from fullorder.elements.segment_contact import update_captures
+from fullorder.integrators.generalized_alpha import LINE_SEARCH_AFTER
+from fullorder.interface import SCALED_PARAMETERS, compact_model
 from fullorder.linalg import band_lu_solve
-from fullorder.model import FEModel, ModelBuilder, new_state
-
-WEIGHTED_SETS = ("bars",)  # element sets whose forces scale linearly with the weights applied so far
+from fullorder.model import FEModel, new_state
 
 
 class ReducedModel(NamedTuple):
@@ -38,8 +42,7 @@ class ReducedModel(NamedTuple):
     sample: FEModel            # the sampled elements, weighted, on the nodes they touch
     sample_basis: np.ndarray   # (sample n_dof, r) Phi rows of the sampled mesh's dofs
     sample_ref: np.ndarray     # (sample n_dof,) u_ref on the sampled mesh
-    elements: np.ndarray       # (k,) int sampled bars (indices into the full model's bars)
-    weights: np.ndarray        # (k,) ECSW weights
+    sample_nodes: np.ndarray   # (sample nodes,) int: the full model's node of each sample node
 
 
 class ReducedState(NamedTuple):
@@ -53,50 +56,46 @@ class ReducedState(NamedTuple):
     f_ext_r: np.ndarray        # (r,) generalised external force at t (loads + weight + user)
     f_user_r: np.ndarray       # (r,) generalised user load for the step being taken
     residual_r: np.ndarray     # (r,) scratch
+    dq: np.ndarray             # (r,) scratch: the Newton increment
     tangent: np.ndarray        # (2r - 1, r) dense tangent in band storage (band r - 1)
     tangent_work: np.ndarray   # (sample n_dof, r) scratch: sample tangent times Phi_s
     load_row: np.ndarray       # (nl,) scratch
     iterations: np.ndarray     # (1,) int Newton iterations of the last step
-    work: object               # FEState of the sampled mesh (its u, v, f_int, matrix, bar_force)
+    pres_target: np.ndarray    # (np,) m: the prescribed dofs' displacements at the next step's end (caller's)
+    pres_u: np.ndarray         # (np,) m, their displacement, velocity, acceleration (Newmark, as the FOM's)
+    pres_v: np.ndarray
+    pres_a: np.ndarray
+    pres_n: np.ndarray         # (3, np) the same three at the step's start
+    interface_force: np.ndarray  # (np,) N: force of the elements on the prescribed dofs, after the step
+    saved: np.ndarray          # (3, r) q, qd, qdd at the start of a frame that is being cut into steps
+    saved_pres: np.ndarray     # (4, np) pres_u, pres_v, pres_a there, and the frame's target
+    saved_capture: np.ndarray  # (n_groups,) the segment contacts' capture times there
+    saved_t: np.ndarray        # (1,) s
+    work: object               # FEState of the sampled mesh (its u, v, f_int, matrix, element forces)
 
 
-def sampled_mesh(model: FEModel, elements: np.ndarray, weights: np.ndarray) -> tuple[FEModel, np.ndarray]:
-    """The sampled bars, their EA and damping scaled by the ECSW weights, on the nodes they touch
-    (no mass, no constraints: the basis carries those). Returns (model, full-model node of each node)."""
-    elements = np.asarray(elements, dtype=np.int64)
-    weights = np.asarray(weights, float)
-    if elements.shape != weights.shape or np.any(weights <= 0.0):
-        raise ValueError("ECSW elements and weights must be arrays of one length with positive weights")
-    bars = model.bars
-    nodes = np.unique(bars.nodes[elements].ravel())
-    local = {int(n): k for k, n in enumerate(nodes)}
-    b = ModelBuilder()
-    for n in nodes:
-        b.add_node(model.x0[n], ndof=6 if model.dof[n, 3] >= 0 else 3)
-    for e, w in zip(elements, weights):
-        i, j = bars.nodes[e]
-        b.add_bar(local[int(i)], local[int(j)], ea=w * bars.ea[e], damping=w * bars.damping[e],
-                  tension_only=bool(bars.tension_only[e]), rest_length=float(bars.rest_length[e]),
-                  damping_onset=float(bars.damping_onset[e]))
-    return b.build(), nodes
-
-
-def reduced_model(model: FEModel, basis: np.ndarray, elements: dict, u_ref: np.ndarray | None = None) -> ReducedModel:
-    """The reduced model of `model` on `basis` (n_dof, r), with ECSW samples per element set:
-    elements = {"bars": (indices, weights)}. Sets other than WEIGHTED_SETS, prescribed dofs and
-    node-segment contacts are not reduced yet and are refused."""
+def reduced_model(model: FEModel, basis: np.ndarray, elements: dict, u_ref: np.ndarray | None = None,
+                  segment_contacts: bool = False) -> ReducedModel:
+    """The reduced model of `model` on `basis` (n_dof, r) with the sampled elements of each set,
+    elements = {set: (indices, weights)} (a set kept whole: all its indices, weights 1), and the
+    node-segment contacts kept whole if asked. Sets beyond fullorder.interface.SCALED_PARAMETERS,
+    6-dof nodes and rigid bodies are not reduced yet and are refused."""
     phi = np.ascontiguousarray(basis, float)
     if phi.ndim != 2 or phi.shape[0] != model.n_dof:
         raise ValueError(f"basis must be ({model.n_dof} dofs, r), got {phi.shape}")
-    unknown = set(elements) - set(WEIGHTED_SETS)
+    unknown = set(elements) - set(SCALED_PARAMETERS)
     if unknown:
-        raise ValueError(f"ECSW weights for {sorted(unknown)}: only {', '.join(WEIGHTED_SETS)} can be reduced so far")
-    others = [name for name in ("springs", "contacts", "beams", "joints", "sheave_cables", "struts", "tires",
-                                "torsion_springs") if getattr(model, name)[0].shape[0] > 0]
-    if others or model.segment_contacts.radius.size or model.pres_dofs.size or model.rigid.nodes.size:
-        raise ValueError(f"the model has parts the POD-ECSW step cannot reduce yet: {others or 'prescribed dofs'}")
-    index, xi = elements["bars"]
-    sample, nodes = sampled_mesh(model, index, xi)
+        raise ValueError(f"ECSW weights for {sorted(unknown)}: only {', '.join(SCALED_PARAMETERS)} can be reduced so far")
+    if np.any(model.dof[:, 3] >= 0) or model.rigid.nodes.size:
+        raise ValueError("the model has 6-dof nodes or rigid bodies: the POD-ECSW step reduces translations only")
+    constrained = model.free_index < 0
+    if np.any(phi[constrained] != 0.0):
+        raise ValueError("the basis must be zero on the fixed and prescribed dofs (they are not reduced)")
+    for name, (index, xi) in elements.items():
+        if np.shape(index) != np.shape(xi) or np.any(np.asarray(xi, float) <= 0.0):
+            raise ValueError(f"ECSW elements and weights for {name} must be arrays of one length with positive weights")
+    sample, nodes = compact_model(model, {n: np.asarray(i, np.int64) for n, (i, _) in elements.items()},
+                                  {n: np.asarray(w, float) for n, (_, w) in elements.items()}, segment_contacts)
     rows = np.concatenate([model.dof[n][model.dof[n] >= 0] for n in nodes])
     u0 = np.zeros(model.n_dof) if u_ref is None else np.asarray(u_ref, float)
     weight = np.zeros(model.n_dof)
@@ -107,8 +106,7 @@ def reduced_model(model: FEModel, basis: np.ndarray, elements: dict, u_ref: np.n
         basis=phi, u_ref=u0, mass_r=phi.T @ (model.mass[:, None] * phi), gravity_r=phi.T @ weight,
         load_times=model.load_times, load_r=np.ascontiguousarray(phi[model.load_dofs]),
         load_values=model.load_values, sample=sample, sample_basis=np.ascontiguousarray(phi[rows]),
-        sample_ref=np.ascontiguousarray(u0[rows]), elements=np.asarray(index, np.int64),
-        weights=np.asarray(xi, float))
+        sample_ref=np.ascontiguousarray(u0[rows]), sample_nodes=nodes)
 
 
 def full_displacement(rm: ReducedModel, q: np.ndarray) -> np.ndarray:
@@ -119,9 +117,12 @@ def full_displacement(rm: ReducedModel, q: np.ndarray) -> np.ndarray:
 def new_reduced_state(rm: ReducedModel) -> ReducedState:
     r = rm.basis.shape[1]
     z = lambda: np.zeros(r)  # noqa: E731
-    return ReducedState(np.zeros(1), z(), z(), z(), z(), z(), z(), z(), z(), z(), np.zeros((2 * r - 1, r)),
+    n_p = rm.sample.pres_dofs.size
+    p = lambda: np.zeros(n_p)  # noqa: E731
+    return ReducedState(np.zeros(1), z(), z(), z(), z(), z(), z(), z(), z(), z(), z(), np.zeros((2 * r - 1, r)),
                         np.zeros((rm.sample.n_dof, r)), np.zeros(rm.load_values.shape[1]), np.zeros(1, np.int64),
-                        new_state(rm.sample))
+                        p(), p(), p(), p(), np.zeros((3, n_p)), p(), np.zeros((3, r)), np.zeros((4, n_p)),
+                        np.zeros(rm.sample.segment_contacts.group_capture.size), np.zeros(1), new_state(rm.sample))
 
 
 @njit(cache=True, inline="always")
@@ -139,7 +140,7 @@ def _external_r(rm, rs, t, out):
 
 @njit(cache=True, inline="always")
 def _sample_kinematics(rm, rs):
-    """The sampled mesh's u and v from q and qd."""
+    """The sampled mesh's u and v from q and qd, and the prescribed dofs'."""
     w = rs.work
     phi = rm.sample_basis
     for d in range(phi.shape[0]):
@@ -149,6 +150,10 @@ def _sample_kinematics(rm, rs):
             v += phi[d, a] * rs.qd[a]
         w.u[d] = u
         w.v[d] = v
+    pres = rm.sample.pres_dofs
+    for m in range(pres.shape[0]):
+        w.u[pres[m]] = rs.pres_u[m]
+        w.v[pres[m]] = rs.pres_v[m]
 
 
 @njit(cache=True)
@@ -189,11 +194,21 @@ def _reduced_forces(rm, rs, ck, cc):
             rs.tangent[r - 1 + a - b, b] = s
 
 
+@njit(cache=True, inline="always")
+def _interface_force(rm, rs):
+    pres = rm.sample.pres_dofs
+    for m in range(pres.shape[0]):
+        rs.interface_force[m] = -rs.work.f_int[pres[m]]
+
+
 @njit(cache=True)
 def initialize_reduced(rm, rs):
-    """Consistent start at rs.t: qdd from M_r qdd = f_ext_r - f_int_r."""
+    """Consistent start at rs.t (q, qd and the prescribed dofs' pres_u, pres_v as the caller set
+    them; pres_a zero): qdd from M_r qdd = f_ext_r - f_int_r."""
+    rs.pres_a[:] = 0.0
     _external_r(rm, rs, rs.t[0], rs.f_ext_r)
     _reduced_forces(rm, rs, 0.0, 0.0)
+    _interface_force(rm, rs)
     r = rs.q.shape[0]
     for a in range(r):
         rs.qdd_n[a] = rs.f_ext_r[a] - rs.residual_r[a]
@@ -205,10 +220,35 @@ def initialize_reduced(rm, rs):
 
 
 @njit(cache=True)
+def _residual_r(rm, rs, dt, c0, c1, gamma, ck, cc):
+    """qdd, qd from q (Newmark), then the reduced residual into rs.residual_r (and the tangent's
+    stiffness and damping part if ck or cc is not zero). Returns (inf norm, force scale)."""
+    r = rs.q.shape[0]
+    for a in range(r):
+        rs.qdd[a] = c0 * (rs.q[a] - rs.q_n[a] - dt * rs.qd_n[a]) - c1 * rs.qdd_n[a]
+        rs.qd[a] = rs.qd_n[a] + dt * ((1.0 - gamma) * rs.qdd_n[a] + gamma * rs.qdd[a])
+    _reduced_forces(rm, rs, ck, cc)
+    rnorm, scale = 0.0, 0.0
+    for a in range(r):
+        ma = 0.0
+        for b in range(r):
+            ma += rm.mass_r[a, b] * rs.qdd[b]
+        res = ma + rs.residual_r[a] - rs.f_ext_r[a]
+        pn = 0.0  # the force that changes the mode's momentum by its whole value in one step (the FOM's floor)
+        for b in range(r):
+            pn += rm.mass_r[a, b] * rs.qd_n[b]
+        scale = max(scale, abs(ma), abs(rs.residual_r[a]), abs(rs.f_ext_r[a]), abs(pn) / dt)
+        rs.residual_r[a] = res
+        rnorm = max(rnorm, abs(res))
+    return rnorm, scale
+
+
+@njit(cache=True)
 def reduced_step(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter):
-    """Advance rs by dt with Newmark (beta, gamma). Converged when the increment's norm (M-norm,
-    kg^0.5 m) is below tol_q and the residual below tol_r times the largest generalised force.
-    Returns True on convergence (the state is left at the start of the step otherwise)."""
+    """Advance rs by dt with Newmark (beta, gamma), the prescribed dofs to rs.pres_target. Converged
+    when the increment's norm (M-norm, kg^0.5 m) is below tol_q and the residual below tol_r times
+    the largest generalised force. Returns True on convergence (the state is left at the start of
+    the step otherwise)."""
     r = rs.q.shape[0]
     t1 = rs.t[0] + dt
     rs.q_n[:] = rs.q
@@ -220,29 +260,26 @@ def reduced_step(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter):
     c0 = 1.0 / (beta * dt * dt)
     c1 = 1.0 / (2.0 * beta) - 1.0
     cc = gamma / (beta * dt)
+    for m in range(rs.pres_u.shape[0]):  # the prescribed dofs' Newmark kinematics, as the FOM's
+        rs.pres_n[0, m], rs.pres_n[1, m], rs.pres_n[2, m] = rs.pres_u[m], rs.pres_v[m], rs.pres_a[m]
+        rs.pres_u[m] = rs.pres_target[m]
+        rs.pres_a[m] = c0 * (rs.pres_u[m] - rs.pres_n[0, m] - dt * rs.pres_n[1, m]) - c1 * rs.pres_n[2, m]
+        rs.pres_v[m] = rs.pres_n[1, m] + dt * ((1.0 - gamma) * rs.pres_n[2, m] + gamma * rs.pres_a[m])
     converged = False
     dq_norm = math.inf
+    r0 = 0.0  # residual of the predictor: the floor of the force scale (as the FOM's)
     for it in range(max_iter + 1):
-        for a in range(r):
-            rs.qdd[a] = c0 * (rs.q[a] - rs.q_n[a] - dt * rs.qd_n[a]) - c1 * rs.qdd_n[a]
-            rs.qd[a] = rs.qd_n[a] + dt * ((1.0 - gamma) * rs.qdd_n[a] + gamma * rs.qdd[a])
-        with_matrix = it < max_iter
-        _reduced_forces(rm, rs, 1.0 if with_matrix else 0.0, cc if with_matrix else 0.0)
-        rnorm, scale = 0.0, 0.0
-        for a in range(r):
-            ma = 0.0
-            for b in range(r):
-                ma += rm.mass_r[a, b] * rs.qdd[b]
-            res = ma + rs.residual_r[a] - rs.f_ext_r[a]
-            scale = max(scale, abs(ma), abs(rs.residual_r[a]), abs(rs.f_ext_r[a]))
-            rs.residual_r[a] = res
-            rnorm = max(rnorm, abs(res))
-        if dq_norm <= tol_q and rnorm <= tol_r * max(scale, 1e-300):
-            converged = True
-            rs.iterations[0] = it
+        if dq_norm <= tol_q:  # a force-only evaluation decides convergence (as the FOM's)
+            rnorm, scale = _residual_r(rm, rs, dt, c0, c1, gamma, 0.0, 0.0)
+            if rnorm <= tol_r * max(scale, r0, 1e-300):
+                converged = True
+                rs.iterations[0] = it
+                break
+        if it == max_iter:
             break
-        if not with_matrix:
-            break
+        rnorm, scale = _residual_r(rm, rs, dt, c0, c1, gamma, 1.0, cc)
+        if it == 0:
+            r0 = rnorm
         for a in range(r):
             for b in range(r):
                 rs.tangent[r - 1 + a - b, b] += c0 * rm.mass_r[a, b]
@@ -250,23 +287,70 @@ def reduced_step(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter):
             break
         s2 = 0.0
         for a in range(r):
-            rs.q[a] -= rs.residual_r[a]
-            s2 += rs.residual_r[a] * rs.residual_r[a]
+            rs.dq[a] = rs.residual_r[a]
+            rs.q[a] -= rs.dq[a]
+            s2 += rs.dq[a] * rs.dq[a]
         dq_norm = math.sqrt(s2)
+        if it >= LINE_SEARCH_AFTER:  # backtrack while the residual grows (contact and friction kinks)
+            frac = 1.0
+            for _ in range(4):
+                if _residual_r(rm, rs, dt, c0, c1, gamma, 0.0, 0.0)[0] < rnorm:
+                    break
+                for a in range(r):
+                    rs.q[a] += 0.5 * frac * rs.dq[a]
+                frac *= 0.5
+            dq_norm *= frac
     if not converged:
         rs.q[:] = rs.q_n
         rs.qd[:] = rs.qd_n
         rs.qdd[:] = rs.qdd_n
+        rs.pres_u[:] = rs.pres_n[0]
+        rs.pres_v[:] = rs.pres_n[1]
+        rs.pres_a[:] = rs.pres_n[2]
         return False
+    _interface_force(rm, rs)
+    update_captures(rm.sample, rs.work, t1)
     rs.t[0] = t1
     return True
 
 
 @njit(cache=True)
-def reduced_run(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter, n_steps, q_history):
-    """n_steps reduced steps; q_history[k] = q after step k + 1. Returns the steps done."""
-    for k in range(n_steps):
-        if not reduced_step(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter):
+def reduced_advance(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter, max_cuts):
+    """Advance by dt to rs.pres_target as one step or, where Newton fails (an impact), as 2, 4, ...
+    2^max_cuts steps with the target interpolated linearly (the FOM solver's step cuts). Returns True
+    on success; the state is left at the start otherwise."""
+    rs.saved[0], rs.saved[1], rs.saved[2] = rs.q, rs.qd, rs.qdd
+    rs.saved_pres[0], rs.saved_pres[1], rs.saved_pres[2] = rs.pres_u, rs.pres_v, rs.pres_a
+    rs.saved_pres[3] = rs.pres_target
+    rs.saved_capture[:] = rs.work.segment_capture_t
+    rs.saved_t[0] = rs.t[0]
+    for cut in range(max_cuts + 1):
+        n = 1 << cut
+        ok = True
+        for i in range(1, n + 1):
+            for m in range(rs.pres_target.shape[0]):
+                rs.pres_target[m] = rs.saved_pres[0, m] + (rs.saved_pres[3, m] - rs.saved_pres[0, m]) * i / n
+            if not reduced_step(rm, rs, dt / n, beta, gamma, tol_q, tol_r, max_iter):
+                ok = False
+                break
+        if ok:
+            return True
+        rs.q[:], rs.qd[:], rs.qdd[:] = rs.saved[0], rs.saved[1], rs.saved[2]
+        rs.pres_u[:], rs.pres_v[:], rs.pres_a[:] = rs.saved_pres[0], rs.saved_pres[1], rs.saved_pres[2]
+        rs.work.segment_capture_t[:] = rs.saved_capture
+        rs.t[0] = rs.saved_t[0]
+    rs.pres_target[:] = rs.saved_pres[3]
+    return False
+
+
+@njit(cache=True)
+def reduced_run(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter, max_cuts, pres_targets, q_history, force_history):
+    """Frames of dt, one per row of pres_targets (frames, np: the prescribed dofs at each frame's end);
+    q_history[k] = q and force_history[k] = the interface force after frame k + 1. Returns the frames done."""
+    for k in range(pres_targets.shape[0]):
+        rs.pres_target[:] = pres_targets[k]
+        if not reduced_advance(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter, max_cuts):
             return k
         q_history[k] = rs.q
-    return n_steps
+        force_history[k] = rs.interface_force
+    return pres_targets.shape[0]
