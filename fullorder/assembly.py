@@ -23,17 +23,31 @@ def assemble(model, st, u, v, f, matrix, ck, cc):
     power, power of the moving plane)."""
     f[:] = 0.0
     scratch, blk = st.scratch, st.blk
-    e1, p1 = bars_assemble(model, u, v, f, matrix, ck, cc, st.bar_force, scratch, blk)
-    e2, p2 = springs_assemble(model, u, v, f, matrix, ck, cc, st.spring_force, scratch, blk)
-    e3, p3, pp = contacts_assemble(model, u, v, st.plane, f, matrix, ck, cc, st.contact_force, scratch, blk)
-    e4, p4 = segment_contacts_assemble(model, st, u, v, f, matrix, ck, cc)
-    e5 = beams_assemble(model, u, st.u_n, st.rot, f, matrix, ck, st.beam_force, st.beam_stress, st.beam_work,
-                        st.beam_vec, st.beam_q, st.beam_fa, st.beam_fb, st.beam_jac)
-    e6, p6 = joints_assemble(model, st, u, v, f, matrix, ck, cc)
-    e7, p7 = struts_assemble(model, st, u, v, f, matrix, ck, cc)
-    e8, p8, pp8 = tires_assemble(model, st, u, v, f, matrix, ck, cc)
-    e9, p9 = torsion_springs_assemble(model, st, u, v, f, matrix, ck, cc)
-    e10, p10 = sheave_cables_assemble(model, st, u, v, f, matrix, ck, cc)
+    # Each set is called only if it has elements: a call hands over the model and the state, whose
+    # every array numba increfs and decrefs (about 2 us a call).
+    e1 = e2 = e3 = e4 = e5 = e6 = e7 = e8 = e9 = e10 = 0.0
+    p1 = p2 = p3 = p4 = p6 = p7 = p8 = p9 = p10 = pp = pp8 = 0.0
+    if model.bars.ea.shape[0] > 0:
+        e1, p1 = bars_assemble(model, u, v, f, matrix, ck, cc, st.bar_force, scratch, blk)
+    if model.springs.damping.shape[0] > 0:
+        e2, p2 = springs_assemble(model, u, v, f, matrix, ck, cc, st.spring_force, scratch, blk)
+    if model.contacts.nodes.shape[0] > 0:
+        e3, p3, pp = contacts_assemble(model, u, v, st.plane, f, matrix, ck, cc, st.contact_force, scratch, blk)
+    if model.segment_contacts.radius.shape[0] > 0:
+        e4, p4 = segment_contacts_assemble(model, st, u, v, f, matrix, ck, cc)
+    if model.beams.length.shape[0] > 0:
+        e5 = beams_assemble(model, u, st.u_n, st.rot, f, matrix, ck, st.beam_force, st.beam_stress, st.beam_work,
+                            st.beam_vec, st.beam_q, st.beam_fa, st.beam_fb, st.beam_jac)
+    if model.joints.stiffness.shape[0] > 0:
+        e6, p6 = joints_assemble(model, st, u, v, f, matrix, ck, cc)
+    if model.struts.stroke.shape[0] > 0:
+        e7, p7 = struts_assemble(model, st, u, v, f, matrix, ck, cc)
+    if model.tires.radius.shape[0] > 0:
+        e8, p8, pp8 = tires_assemble(model, st, u, v, f, matrix, ck, cc)
+    if model.torsion_springs.damping.shape[0] > 0:
+        e9, p9 = torsion_springs_assemble(model, st, u, v, f, matrix, ck, cc)
+    if model.sheave_cables.ea.shape[0] > 0:
+        e10, p10 = sheave_cables_assemble(model, st, u, v, f, matrix, ck, cc)
     return (e1 + e2 + e3 + e4 + e5 + e6 + e7 + e8 + e9 + e10, p1 + p2 + p3 + p4 + p6 + p7 + p8 + p9 + p10,
             pp + pp8)
 

@@ -111,17 +111,21 @@ class WireRom(NamedTuple):
 
 
 def train_wire_rom(wm: WireModel, runs: list[WireRun], energy_tol: float = 1e-6, ecsw_tol: float | None = 1e-3,
-                   max_modes: int | None = None) -> WireRom:
+                   max_modes: int | None = None, progress=None) -> WireRom:
     """POD of the runs' snapshots on the free dofs (mass-weighted; u_ref = the model as built), ECSW
     weights per sampled set on the projected element forces, the other sets kept whole (every set,
-    with ecsw_tol None: POD without hyper-reduction)."""
+    with ecsw_tol None: POD without hyper-reduction). progress(text): called as each stage starts."""
     m = wm.model
     u = np.concatenate([r.u for r in runs])
     v = np.concatenate([r.v for r in runs])
+    if progress:
+        progress(f"POD of {u.shape[0]} snapshots")
     pod = pod_basis(u, m.mass, energy_tol=energy_tol, max_modes=max_modes, dofs=m.free)
     basis = pod.modes
     elements, residual = {}, {}
     for name in SAMPLED_SETS if ecsw_tol is not None else ():
+        if progress:
+            progress(f"ECSW weights of the {name} on {basis.shape[1]} modes")
         g = projected_element_forces(m, name, basis, u, v)
         w = ecsw_weights(g, tol=ecsw_tol)
         elements[name], residual[name] = (w.elements, w.weights), w.residual
