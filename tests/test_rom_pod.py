@@ -1,19 +1,27 @@
-"""POD and ECSW, the offline half of the POD-ECSW ROM: the mass-weighted basis captures the energy
-it is asked to and is M-orthonormal; ECSW weights are non-negative and sparse and reproduce the
-projected internal force of a cable's training snapshots to the tolerance asked."""
+"""POD-ECSW: the mass-weighted basis captures the energy it is asked to and is M-orthonormal; ECSW
+weights are non-negative and sparse and reproduce the projected internal force of a cable's training
+snapshots to the tolerance asked; the reduced step reproduces its training runs (a cable; the
+arresting gear driven by the throat's path), is the full-order step on the full basis, and allocates
+nothing."""
 
 import numpy as np
 import pytest
 from numba.core.runtime import rtsys
 
+from fullorder.arrest import lowpass
 from fullorder.assembly import assemble
 from fullorder.integrators.generalized_alpha import newmark
+from fullorder.interface import SCALED_PARAMETERS, compact_model, subset_model
 from fullorder.model import new_state
 from fullorder.reference_cases import Cable
 from fullorder.solver import Solver
+from hil.config import load_config
+from hil.scenario.arrest import arrest_setup
 from rom.pod.basis import pod_basis
 from rom.pod.ecsw import ecsw_weights, projected_element_forces
 from rom.pod.reduced import full_displacement, initialize_reduced, new_reduced_state, reduced_model, reduced_run
+from rom.pod.wire import (ThroatPath, WireRom, run_wire_fullorder, run_wire_rom, throat_targets, train_wire_rom,
+                          wire_model)
 
 
 def test_pod_of_a_rank_three_set_is_exact_and_mass_orthonormal():
@@ -158,9 +166,6 @@ def test_reduced_model_refuses_what_it_cannot_reduce(cable_snapshots):
 @pytest.fixture(scope="module")
 def wire_case():
     """Wire 1 caught 3 m ahead at 60 m/s, 1.5 m off centre, 0.3 s of run-out, full-order at 0.2 ms."""
-    from hil.config import load_config
-    from hil.scenario.arrest import arrest_setup
-    from rom.pod.wire import ThroatPath, run_wire_fullorder, wire_model
     wm = wire_model(arrest_setup(load_config()))
     t = np.linspace(0.0, 0.3, 301)
     path = ThroatPath(t, np.column_stack([-3.0 + 60.0 * t - 40.0 * t ** 2, np.full_like(t, 1.5), -0.06 - 0.5 * t]),
@@ -169,14 +174,12 @@ def wire_case():
 
 
 def _force_30hz(run):
-    from fullorder.arrest import lowpass
     return lowpass(np.linalg.norm(run.force_N, axis=1), 2e-4, 30.0)
 
 
 def test_compact_model_weights_scale_each_elements_force(wire_case):
     """The weighted compact model's internal force is the weighted sum of its elements' forces (each
     assembled alone on the full model), at a deformed, moving state; the segment contacts whole."""
-    from fullorder.interface import SCALED_PARAMETERS, compact_model, subset_model
     wm, _, run = wire_case
     m = wm.model
     u, v = run.u[-1], run.v[-1]
@@ -192,7 +195,7 @@ def test_compact_model_weights_scale_each_elements_force(wire_case):
             sub = subset_model(m, **{name: [e]})
             assemble(sub, new_state(sub), u, v, f, np.zeros((1, 1)), 0.0, 0.0)
             expected += w * f
-    whole = m._replace(**{name: subset_model(m).__getattribute__(name) for name in SCALED_PARAMETERS})
+    whole = m._replace(**{name: getattr(subset_model(m), name) for name in SCALED_PARAMETERS})
     st = new_state(whole)
     st.segment_capture_t[:] = 0.0  # captured: the ring law
     assemble(whole, st, u, v, f, st.matrix, 0.0, 0.0)
@@ -210,7 +213,6 @@ def test_compact_model_weights_scale_each_elements_force(wire_case):
 def test_wire_rom_on_the_full_basis_is_the_full_order_wire(wire_case):
     """Every free dof a mode, every element at weight 1: the reduced step with the prescribed throat
     is the full-order step, through the capture and the run-out (same interface force)."""
-    from rom.pod.wire import WireRom, run_wire_rom
     wm, path, run = wire_case
     m = wm.model
     basis = np.zeros((m.n_dof, m.free.size))
@@ -234,7 +236,6 @@ def test_wire_pod_ecsw_converges_to_the_full_order_wire_with_modes(wire_case):
     """POD-ECSW of the run it was trained on: the 30 Hz hook load's error falls as modes are added
     (measured: 23 modes 36 % peak, 15 % NRMSE; 66 modes 2.2 %, 2.1 %); ECSW samples a part of the
     bars and deck supports with non-negative weights."""
-    from rom.pod.wire import run_wire_rom, train_wire_rom
     wm, path, run = wire_case
     ref = _force_30hz(run)
     errors = []
@@ -248,3 +249,25 @@ def test_wire_pod_ecsw_converges_to_the_full_order_wire_with_modes(wire_case):
     assert rom.sampled["bars"][0].size < wm.model.bars.nodes.shape[0]
     assert peak_many < peak_few and nrmse_many < nrmse_few
     assert peak_many <= 0.04 and nrmse_many <= 0.04
+
+
+def test_wire_rom_stepping_allocates_nothing(wire_case):
+    """The reduced frames with the prescribed throat, the throat contact and the step cuts: no heap
+    allocation once running (NRT counters, 400 frames through the catch against 20)."""
+    wm, path, run = wire_case
+    rom = train_wire_rom(wm, [run], energy_tol=1e-6, ecsw_tol=1e-2)
+    rm = rom.reduced
+    disp, v0 = throat_targets(wm, path, 2e-4)
+    targets = np.ascontiguousarray(disp[1:401])
+
+    def allocations(n):
+        rs = new_reduced_state(rm)
+        rs.pres_u[:], rs.pres_v[:] = disp[0], v0
+        initialize_reduced(rm, rs)
+        q, force = np.zeros((n, rom.modes)), np.zeros((n, 3))
+        before = rtsys.get_allocation_stats()
+        reduced_run(rm, rs, 2e-4, 0.25, 0.5, 1e-8, 1e-6, 25, 6, targets[:n], q, force)
+        return rtsys.get_allocation_stats().alloc - before.alloc
+
+    allocations(5)  # compile
+    assert allocations(400) == allocations(20)

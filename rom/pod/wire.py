@@ -58,7 +58,7 @@ def wire_model(setup: ArrestSetup) -> WireModel:
     return build_wire_model(setup, 0, 0.0, start)
 
 
-def _targets(wm: WireModel, path: ThroatPath, dt_s: float):
+def throat_targets(wm: WireModel, path: ThroatPath, dt_s: float):
     """The throat dofs' displacements at the start and at each step's end (steps + 1, 3), and their
     velocity at the start (3,), in model.pres_dofs order."""
     n = int(np.floor(path.t_s[-1] / dt_s + 1e-9))
@@ -83,7 +83,7 @@ def run_wire_fullorder(wm: WireModel, path: ThroatPath, dt_s: float,
     """The full-order wire component along the throat's path (Newmark, the FOM's tolerances); a
     snapshot of u, v every `snapshot_every` steps (0: none)."""
     m = wm.model
-    disp, v0 = _targets(wm, path, dt_s)
+    disp, v0 = throat_targets(wm, path, dt_s)
     targets = disp[1:]
     st = new_state(m)
     solver = Solver(m, dt_s, newmark())
@@ -139,7 +139,7 @@ def train_wire_rom(wm: WireModel, runs: list[WireRun], energy_tol: float = 1e-6,
 def run_wire_rom(rom: WireRom, wm: WireModel, path: ThroatPath, dt_s: float,
                  max_iter: int = 25, max_cuts: int = 6) -> WireRun:
     """The ROM along the throat's path: the interface force at every step (no snapshots)."""
-    disp, v0 = _targets(wm, path, dt_s)
+    disp, v0 = throat_targets(wm, path, dt_s)
     targets = disp[1:]
     rm = rom.reduced
     rs = new_reduced_state(rm)
