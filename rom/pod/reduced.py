@@ -42,7 +42,6 @@ class ReducedModel(NamedTuple):
     sample: FEModel            # the sampled elements, weighted, on the nodes they touch
     sample_basis: np.ndarray   # (sample n_dof, r) Phi rows of the sampled mesh's dofs
     sample_ref: np.ndarray     # (sample n_dof,) u_ref on the sampled mesh
-    sample_nodes: np.ndarray   # (sample nodes,) int: the full model's node of each sample node
 
 
 class ReducedState(NamedTuple):
@@ -106,7 +105,7 @@ def reduced_model(model: FEModel, basis: np.ndarray, elements: dict, u_ref: np.n
         basis=phi, u_ref=u0, mass_r=phi.T @ (model.mass[:, None] * phi), gravity_r=phi.T @ weight,
         load_times=model.load_times, load_r=np.ascontiguousarray(phi[model.load_dofs]),
         load_values=model.load_values, sample=sample, sample_basis=np.ascontiguousarray(phi[rows]),
-        sample_ref=np.ascontiguousarray(u0[rows]), sample_nodes=nodes)
+        sample_ref=np.ascontiguousarray(u0[rows]))
 
 
 def full_displacement(rm: ReducedModel, q: np.ndarray) -> np.ndarray:
