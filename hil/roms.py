@@ -15,6 +15,7 @@ from rom.runtime import GroundRom, ground_frame, ground_frames, load_ground_rom,
 
 from .config import Config
 
+WARM_UP_S = 1.0  # s of the full-order trap run untimed before the timed one
 DEFAULT_ROM = Path(__file__).resolve().parent / "config" / "data" / "ground_rom.h5"
 
 
@@ -81,6 +82,9 @@ def bench_rom(cfg: Config, rom: LoadedRom, repeats: int = 3) -> dict:
         ground_frames(rom.model, st, ts, xs, rs, wrenches)
         compiled.append((time.perf_counter_ns() - t0) / ts.size)
     us = np.array(per_frame) / 1e3
+    # The full-order kernels compile on first use (minutes on a cold cache): the first second of the
+    # trap, engagement included, runs untimed first.
+    run_trap(cfg.with_value("scenario", "arrest.time_limit_s", WARM_UP_S), handover, partitioned=True)
     t0 = time.perf_counter()
     run_trap(cfg, handover, partitioned=True)
     fom_wall = time.perf_counter() - t0

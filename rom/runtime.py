@@ -121,13 +121,15 @@ def new_ground_state(model: GroundRom, yaw0_rad: float, weight_setting_kg: float
 
 
 @njit(cache=True)
-def _check_envelope(st, c, t, x, lo, hi):
+def _check_envelope(outside, first_t, first_feature, c, t, x, lo, hi):
+    """GroundState's envelope counters for component c (its arrays alone: a NamedTuple of arrays
+    passed to a compiled call costs a reference count per array)."""
     for i in range(x.shape[0]):
         if x[i] < lo[i] or x[i] > hi[i]:
-            st.outside[c] += 1
-            if st.first_outside_feature[c] < 0:
-                st.first_outside_feature[c] = i
-                st.first_outside_t[c] = t
+            outside[c] += 1
+            if first_feature[c] < 0:
+                first_feature[c] = i
+                first_t[c] = t
             return
 
 
@@ -151,6 +153,20 @@ def _wire_ahead(model, x, r, start):
     return -1
 
 
+@njit(cache=True, inline="always")
+def _gear_frame(net, model, st, g, e, t, x, r):
+    """Gear g (GEARS order) with its net and envelope e (0 nose, 1 main)."""
+    mirror = g == 2
+    gear_features(x, r, model.gear_points_b[g], st.yaw0[0], mirror, st.x_gear)
+    _check_envelope(st.outside, st.first_outside_t, st.first_outside_feature, g, t, st.x_gear, model.gear_lo[e],
+                    model.gear_hi[e])
+    net_step(net, st.scratch[g], st.x_gear, st.y_gear)
+    sign = MIRROR_OUTPUTS if mirror else NO_MIRROR
+    _to_frame(r, st.y_gear, sign, st.component_wrench[g])
+    for k in range(N_GEAR_OUT - 6):
+        st.diag[g * (N_GEAR_OUT - 6) + k] = st.y_gear[6 + k] * sign[6 + k]
+
+
 @njit(cache=True)
 def ground_frame(model, st, t, x, r):
     """One frame of every ground ROM at scenario time t [s] for the airframe state x (13, rom/features)
@@ -159,21 +175,15 @@ def ground_frame(model, st, t, x, r):
         st.wire[0] = _wire_ahead(model, x, r, 0)
     elif st.engaged[0] == 0 and st.wire[0] >= 0:
         st.wire[0] = _wire_ahead(model, x, r, st.wire[0])
-    for g in range(3):
-        net = model.nose if g == 0 else model.main
-        e = 0 if g == 0 else 1
-        gear_features(x, r, model.gear_points_b[g], st.yaw0[0], g == 2, st.x_gear)
-        _check_envelope(st, g, t, st.x_gear, model.gear_lo[e], model.gear_hi[e])
-        net_step(net, st.scratch[g], st.x_gear, st.y_gear)
-        sign = MIRROR_OUTPUTS if g == 2 else NO_MIRROR
-        _to_frame(r, st.y_gear, sign, st.component_wrench[g])
-        for k in range(N_GEAR_OUT - 6):
-            st.diag[g * (N_GEAR_OUT - 6) + k] = st.y_gear[6 + k] * sign[6 + k]
+    _gear_frame(model.nose, model, st, 0, 0, t, x, r)
+    _gear_frame(model.main, model, st, 1, 1, t, x, r)
+    _gear_frame(model.main, model, st, 2, 1, t, x, r)
     x_wire = model.wires_x_m[st.wire[0]] if st.wire[0] >= 0 else np.nan
     arrest_features(x, r, model.pivot_b, model.throat_b, st.yaw0[0], x_wire, model.sheave_half_span_m,
                     st.weight_setting_kg[0], st.x_arrest)
     st.x_arrest[PAST_WIRE] = max(st.x_arrest[PAST_WIRE], model.past_wire_floor_m)
-    _check_envelope(st, 3, t, st.x_arrest, model.arrest_lo, model.arrest_hi)
+    _check_envelope(st.outside, st.first_outside_t, st.first_outside_feature, 3, t, st.x_arrest, model.arrest_lo,
+                    model.arrest_hi)
     net_step(model.arrest, st.scratch[3], st.x_arrest, st.y_arrest)
     _to_frame(r, st.y_arrest, NO_MIRROR, st.component_wrench[3])
     base = 3 * (N_GEAR_OUT - 6)

@@ -2,15 +2,19 @@
 provenance report, the refusal of a missing or tampered artifact, and the validation's error
 measures on known differences."""
 
+import dataclasses
 import json
 
 import h5py
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from fullorder.arrest import CHANNELS, COL
 from hil.cli import main
 from hil.config import load_config
+from hil.scenario import rom_trap
+from hil.scenario.arrest import handover_at_threshold
 from hil.training import rom_geometry
 from hil.validation import case_errors
 from rom.artifact import save_artifact
@@ -93,3 +97,18 @@ def test_validation_errors_measure_known_differences():
     assert not e["diverged"]
     rom["outcome"] = "time limit"
     assert case_errors(rom, rom_log, fom, t, hook)["diverged"]
+
+
+def test_the_gears_and_hooks_share_of_the_airframe_does_not_depend_on_the_pose():
+    """The ROM backend builds it once per configuration: the body-frame mass and inertia that the
+    ground components carry are the same at any handover pose."""
+    cfg = load_config()
+    h = handover_at_threshold(cfg)
+    rom_trap._ATTACHED.clear()
+    m1, i1 = rom_trap._attached_share(cfg, h)
+    pose = dataclasses.replace(h.pose, attitude=Rotation.from_euler("ZYX", [0.3, 0.1, 0.2]).as_matrix(),
+                               position=h.pose.position + np.array([5.0, 1.0, -0.3]))
+    rom_trap._ATTACHED.clear()
+    m2, i2 = rom_trap._attached_share(cfg, dataclasses.replace(h, pose=pose))
+    assert m1 > 0.0 and m2 == pytest.approx(m1, rel=1e-12)
+    np.testing.assert_allclose(i2, i1, rtol=0.0, atol=1e-9 * np.abs(i1).max())

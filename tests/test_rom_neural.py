@@ -8,7 +8,7 @@ from numba.core.runtime import rtsys
 
 from rom.artifact import Artifact, ArtifactError
 from rom.features import INPUTS, OUTPUTS, ROMS, _point
-from rom.neural.runtime import net_from_arrays, net_rollout, new_scratch
+from rom.neural.runtime import net_from_arrays, net_rollout, new_scratch, tanh_arith
 from rom.runtime import DIAG, ground_frame, ground_frames, ground_rom_from_artifact, new_ground_state
 from rom.sequences import Geometry, Sequence
 
@@ -50,6 +50,14 @@ def test_numba_forward_pass_matches_torch():
         yn, _ = ref(xn)
     y_torch = arrays["y_mean"] + arrays["y_std"] * yn[0].numpy()
     np.testing.assert_allclose(y, y_torch, rtol=0.0, atol=1e-5 * np.abs(y_torch).max())
+
+
+def test_arithmetic_tanh_is_the_librarys_to_round_off():
+    v = np.concatenate([np.linspace(-30.0, 30.0, 200001), np.geomspace(1e-300, 1.0, 600), -np.geomspace(1e-300, 1.0, 600),
+                        [0.0, np.inf, -np.inf]])
+    got = np.array([tanh_arith(a) for a in v])
+    ref = np.tanh(v)
+    assert np.all(np.abs(got - ref) <= 2e-15 * np.maximum(np.abs(ref), 1e-300)), np.max(np.abs(got - ref))
 
 
 def test_training_learns_a_first_order_lag_in_closed_rollout():

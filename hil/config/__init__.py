@@ -69,12 +69,15 @@ class Config:
         return Config(**fields, aero=self.aero, sources=self.sources)
 
     def digest(self) -> str:
-        """SHA-256 over the canonical content of every section: identifies the model a result came from."""
-        h = hashlib.sha256()
-        for name in (*SECTIONS, "aero"):
-            h.update(name.encode())
-            h.update(repr(_canonical(getattr(self, name))).encode())
-        return h.hexdigest()
+        """SHA-256 over the canonical content of every section: identifies the model a result came from.
+        Computed once (a Config is not changed after it is made: with_value makes a new one)."""
+        if "_digest" not in self.__dict__:
+            h = hashlib.sha256()
+            for name in (*SECTIONS, "aero"):
+                h.update(name.encode())
+                h.update(repr(_canonical(getattr(self, name))).encode())
+            object.__setattr__(self, "_digest", h.hexdigest())
+        return self.__dict__["_digest"]
 
 
 def _canonical(x: Any) -> Any:

@@ -28,15 +28,23 @@ from .arrest import FlightModelLoads, Handover, arrest_setup
 ROM_FRAME_S = 1.0e-3
 
 
+_ATTACHED: dict[str, tuple[float, np.ndarray]] = {}  # configuration digest -> _attached_share
+
+
 def _attached_share(cfg: Config, handover: Handover) -> tuple[float, np.ndarray]:
     """Mass [kg] and inertia about the CG [kg m^2, body frame] of the gears and hook, which the
-    ground components carry (the full-order model's split, so both backends fly the same airframe)."""
-    try:
-        built = build_model(arrest_setup(cfg), handover.pose, -1, 0.0, True, parts=(*GEAR_NAMES, "hook"))
-    except ValueError as exc:  # geometry or parameters the builders reject
-        raise ConfigError(f"full-order model (the ROM backend takes its gear and hook masses): {exc}") from None
-    r0 = handover.pose.attitude
-    return built.attached_mass_kg, r0.T @ built.attached_inertia @ r0
+    ground components carry (the full-order model's split, so both backends fly the same airframe).
+    A property of the configuration alone (the body-frame share does not depend on the pose: tested),
+    so it is built once per configuration."""
+    key = cfg.digest()
+    if key not in _ATTACHED:
+        try:
+            built = build_model(arrest_setup(cfg), handover.pose, -1, 0.0, True, parts=(*GEAR_NAMES, "hook"))
+        except ValueError as exc:  # geometry or parameters the builders reject
+            raise ConfigError(f"full-order model (the ROM backend takes its gear and hook masses): {exc}") from None
+        r0 = handover.pose.attitude
+        _ATTACHED[key] = (built.attached_mass_kg, r0.T @ built.attached_inertia @ r0)
+    return _ATTACHED[key]
 
 
 # Log columns the compiled loop fills: the ROMs' diagnostics (rom.runtime.DIAGNOSTICS order) and

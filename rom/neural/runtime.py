@@ -1,26 +1,34 @@
 """The neural ROM's forward pass in numba (torch-free, allocation-free): rom/neural/network.py's map,
-one frame at a time, with the normalisation folded in."""
+one frame at a time.
+
+Layout for speed: every weight matrix is stored transposed (input-major), so each product is a run
+of axpys over a contiguous row that the compiler vectorises, and tanh (and the sigmoid through it)
+is evaluated in arithmetic alone (`tanh_arith`), which vectorises too, where the library's tanh and
+exp are one call per element. NumPy's error model: Python's checks every division for zero, and
+the branch stops the vectorisation. Same map as torch to round-off (tested)."""
 
 from __future__ import annotations
 
 from typing import NamedTuple
 
-import math
-
 import numpy as np
 from numba import njit
 
+# The arrays an artifact stores per net (rom/neural/network.py WEIGHTS, then the normalisation).
+NET_ARRAYS = ("w_ih", "w_hh", "b_ih", "b_hh", "w1", "b1", "w2", "b2", "x_mean", "x_std", "y_mean", "y_std")
+
 
 class NeuralNet(NamedTuple):
-    """Frozen weights (float64) and normalisation: inputs x_n = (x - x_mean) / x_std, outputs
-    y = y_mean + y_std y_n."""
-    w_ih: np.ndarray    # (3 H, n_in): reset, update, new gates (torch's order)
-    w_hh: np.ndarray    # (3 H, H)
+    """Frozen weights (float64), transposed, and normalisation: inputs x_n = (x - x_mean) / x_std,
+    outputs y = y_mean + y_std y_n. H hidden, `width` head units."""
+    wt_ih: np.ndarray   # (n_in, 3 H): reset, update, new gates (torch's order)
+    wt_hh: np.ndarray   # (H, 3 H)
     b_ih: np.ndarray    # (3 H,)
     b_hh: np.ndarray    # (3 H,)
-    w1: np.ndarray      # (width, H + n_in)
+    wt1_h: np.ndarray   # (H, width): the head's first layer on h
+    wt1_x: np.ndarray   # (n_in, width): ... and on x_n
     b1: np.ndarray      # (width,)
-    w2: np.ndarray      # (n_out, width)
+    wt2: np.ndarray     # (width, n_out)
     b2: np.ndarray      # (n_out,)
     x_mean: np.ndarray  # (n_in,)
     x_std: np.ndarray
@@ -36,58 +44,73 @@ class NeuralScratch(NamedTuple):
     z1: np.ndarray      # (width,)
 
 
-NET_ARRAYS = NeuralNet._fields
-
-
 def net_from_arrays(arrays: dict) -> NeuralNet:
-    return NeuralNet(*(np.ascontiguousarray(arrays[k], dtype=np.float64) for k in NET_ARRAYS))
+    """The runtime net of an artifact's arrays (NET_ARRAYS, torch's layout)."""
+    a = {k: np.asarray(arrays[k], dtype=np.float64) for k in NET_ARRAYS}
+    hidden = a["w_hh"].shape[1]
+    c = np.ascontiguousarray
+    return NeuralNet(c(a["w_ih"].T), c(a["w_hh"].T), c(a["b_ih"]), c(a["b_hh"]), c(a["w1"][:, :hidden].T),
+                     c(a["w1"][:, hidden:].T), c(a["b1"]), c(a["w2"].T), c(a["b2"]), c(a["x_mean"]), c(a["x_std"]),
+                     c(a["y_mean"]), c(a["y_std"]))
 
 
 def new_scratch(net: NeuralNet) -> NeuralScratch:
-    hidden = net.w_hh.shape[1]
-    return NeuralScratch(np.zeros(hidden), np.zeros(net.w_ih.shape[1]), np.zeros(3 * hidden), np.zeros(3 * hidden),
-                         np.zeros(net.w1.shape[0]))
+    hidden = net.wt_hh.shape[0]
+    return NeuralScratch(np.zeros(hidden), np.zeros(net.wt_ih.shape[0]), np.zeros(3 * hidden), np.zeros(3 * hidden),
+                         np.zeros(net.b1.shape[0]))
 
 
-@njit(cache=True)
-def _sigmoid(v):
-    return 1.0 / (1.0 + math.exp(-v))
+TANH_CLAMP = 19.0  # |v| beyond which tanh(v) is 1 in float64 (1 - tanh(19) = 6e-17)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath=True, inline="always", error_model="numpy")
+def tanh_arith(v):
+    """tanh(v) by arithmetic alone, to ~1e-15 relative: the [7/6] Pade approximant (Lambert's
+    continued fraction) at v / 32, then five doublings tanh(2a) = 2 t / (1 + t^2), carried as a
+    numerator and a denominator (one division in all). Each doubling keeps the relative error."""
+    x = min(max(v, -TANH_CLAMP), TANH_CLAMP) * 0.03125
+    y = x * x
+    n = x * (1.0 + y * (17325.0 / 135135.0 + y * (378.0 / 135135.0 + y / 135135.0)))
+    d = 1.0 + y * (62370.0 / 135135.0 + y * (3150.0 / 135135.0 + y * (28.0 / 135135.0)))
+    for _ in range(5):
+        n, d = 2.0 * n * d, d * d + n * n
+    return n / d
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def _axpy_rows(wt, v, out):
+    """out += wt^T v, wt (len(v), len(out)) row by row."""
+    for i in range(wt.shape[0]):
+        vi = v[i]
+        for j in range(wt.shape[1]):
+            out[j] += wt[i, j] * vi
+
+
+@njit(cache=True, fastmath=True, error_model="numpy")
 def net_step(net, s, x, y):
     """One frame: advance the latent state s.h with the raw features x and write the raw outputs y."""
-    w_ih, w_hh, w1, w2 = net.w_ih, net.w_hh, net.w1, net.w2
     xn, h, gi, gh, z1 = s.xn, s.h, s.gi, s.gh, s.z1
-    n_in, hidden, width = w_ih.shape[1], w_hh.shape[1], w1.shape[0]
-    for i in range(n_in):
+    hidden, width, n_out = net.wt_hh.shape[0], net.b1.shape[0], net.b2.shape[0]
+    for i in range(xn.shape[0]):
         xn[i] = (x[i] - net.x_mean[i]) / net.x_std[i]
-    for j in range(3 * hidden):
-        a = net.b_ih[j]
-        for i in range(n_in):
-            a += w_ih[j, i] * xn[i]
-        gi[j] = a
-        b = net.b_hh[j]
-        for i in range(hidden):
-            b += w_hh[j, i] * h[i]
-        gh[j] = b
+    gi[:] = net.b_ih
+    gh[:] = net.b_hh
+    _axpy_rows(net.wt_ih, xn, gi)
+    _axpy_rows(net.wt_hh, h, gh)
     for j in range(hidden):
-        r = _sigmoid(gi[j] + gh[j])
-        z = _sigmoid(gi[hidden + j] + gh[hidden + j])
-        n = math.tanh(gi[2 * hidden + j] + r * gh[2 * hidden + j])
+        r = 0.5 + 0.5 * tanh_arith(0.5 * (gi[j] + gh[j]))  # sigmoid(v) = (1 + tanh(v / 2)) / 2
+        z = 0.5 + 0.5 * tanh_arith(0.5 * (gi[hidden + j] + gh[hidden + j]))
+        n = tanh_arith(gi[2 * hidden + j] + r * gh[2 * hidden + j])
         h[j] = (1.0 - z) * n + z * h[j]
+    z1[:] = net.b1
+    _axpy_rows(net.wt1_h, h, z1)
+    _axpy_rows(net.wt1_x, xn, z1)
     for j in range(width):
-        a = net.b1[j]
-        for i in range(hidden):
-            a += w1[j, i] * h[i]
-        for i in range(n_in):
-            a += w1[j, hidden + i] * xn[i]
-        z1[j] = math.tanh(a)
-    for o in range(w2.shape[0]):
-        a = net.b2[o]
-        for j in range(width):
-            a += w2[o, j] * z1[j]
-        y[o] = net.y_mean[o] + net.y_std[o] * a
+        z1[j] = tanh_arith(z1[j])
+    y[:n_out] = net.b2
+    _axpy_rows(net.wt2, z1, y)
+    for o in range(n_out):
+        y[o] = net.y_mean[o] + net.y_std[o] * y[o]
 
 
 @njit(cache=True)
