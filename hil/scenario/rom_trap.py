@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import NamedTuple
 
 import numpy as np
 
@@ -78,78 +79,134 @@ def _log_row(out, t, x13, r, st):
     out[_C_ENGAGED] = st.engaged[0]
 
 
+class TrapScratch(NamedTuple):
+    """Preallocated work of the trap's frame."""
+    x13: np.ndarray      # (13,) airframe state in the ROMs' layout (rom/features.py)
+    r: np.ndarray        # (3, 3) body -> landing-area frame
+    ext: np.ndarray      # (6,) the ground wrench, body frame
+    dcm: np.ndarray      # (3, 3)
+    coef: np.ndarray     # (6,)
+    wrench: np.ndarray   # (6,)
+    work: tuple          # RK4 stages, 5 x (13,)
+    events: np.ndarray   # (6,) t_engage, x_engage, v_engage, t_stop, outcome, frames
+
+
+def new_trap_scratch() -> TrapScratch:
+    events = np.full(6, np.nan)
+    return TrapScratch(np.zeros(13), np.zeros((3, 3)), np.zeros(6), np.zeros((3, 3)), np.zeros(6), np.zeros(6),
+                       tuple(np.zeros(13) for _ in range(5)), events)
+
+
+CONTINUE = -1
+
+
+@njit(cache=True, inline="always")
+def trap_observe(rom, st, x, t, sc, stop_speed, length_m):
+    """The ROMs' frame at the airframe state x (flight model layout, landing-area frame) at time t
+    after the handover: the wrench in st, engagement in sc.events. Returns the outcome (STOPPED,
+    BOLTER, DIVERGED) or CONTINUE."""
+    x13, r = sc.x13, sc.r
+    quat_to_dcm(x, QUAT, r)
+    for i in range(3):
+        x13[i] = x[i]
+        x13[3 + i] = r[i, 0] * x[VEL] + r[i, 1] * x[VEL + 1] + r[i, 2] * x[VEL + 2]
+    for i in range(7):
+        x13[6 + i] = x[QUAT + i]
+    ground_frame(rom, st, t, x13, r)
+    ev = sc.events
+    if np.isnan(ev[0]) and st.engaged[0] == 1:
+        ev[0], ev[1] = t, x13[0]
+        ev[2] = math.sqrt(x13[3] ** 2 + x13[4] ** 2 + x13[5] ** 2)
+    finite = True
+    for i in range(13):
+        finite = finite and math.isfinite(x13[i])
+    for i in range(6):
+        finite = finite and math.isfinite(st.wrench[i])
+    if not finite:
+        return DIVERGED
+    if not np.isnan(ev[0]) and x13[3] < stop_speed:
+        ev[3] = t
+        return STOPPED
+    if np.isnan(ev[0]) and x13[0] > length_m:
+        return BOLTER
+    return CONTINUE
+
+
+@njit(cache=True, inline="always")
+def trap_advance(af, st, surfaces, wind, x, thrust, throttle, dt, t, sc):
+    """One RK4 step of the airframe with the ground wrench of the last trap_observe; returns the
+    engine's new thrust [N]."""
+    thrust = spool(thrust, throttle, af.thrust_mil, af.spool_tau, dt)
+    r, ext = sc.r, sc.ext
+    for i in range(3):  # the ground wrench into the body frame
+        ext[i] = r[0, i] * st.wrench[0] + r[1, i] * st.wrench[1] + r[2, i] * st.wrench[2]
+        ext[3 + i] = r[0, i] * st.wrench[3] + r[1, i] * st.wrench[4] + r[2, i] * st.wrench[5]
+    airframe_rk4_step(t, x, dt, (af, surfaces, thrust, wind, ext, sc.dcm, sc.coef, sc.wrench), sc.work)
+    return thrust
+
+
 @njit(cache=True)
-def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stride, stop_speed, length_m, log, events):
+def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stride, stop_speed, length_m, log, sc):
     """The trap, compiled: per frame the ROMs' wrench at the airframe's state, then one RK4 step of
-    the airframe with it. events: t_engage, x_engage, v_engage, t_stop, outcome, frames. Returns the
-    log rows written."""
-    x13, r, ext = np.zeros(13), np.zeros((3, 3)), np.zeros(6)
-    dcm, coef, wrench = np.zeros((3, 3)), np.zeros(6), np.zeros(6)
-    work = (np.zeros(13), np.zeros(13), np.zeros(13), np.zeros(13), np.zeros(13))
-    rows, t, outcome = 0, 0.0, TIME_LIMIT
-    events[0] = np.nan
+    the airframe with it. Returns the log rows written; sc.events holds the outcome and frames."""
+    rows, outcome = 0, TIME_LIMIT
+    sc.events[0] = np.nan
     k = 0
     for k in range(n_max + 1):
-        quat_to_dcm(x, QUAT, r)
-        for i in range(3):
-            x13[i] = x[i]
-            x13[3 + i] = r[i, 0] * x[VEL] + r[i, 1] * x[VEL + 1] + r[i, 2] * x[VEL + 2]
-        for i in range(7):
-            x13[6 + i] = x[QUAT + i]
-        ground_frame(rom, st, t, x13, r)
-        if np.isnan(events[0]) and st.engaged[0] == 1:
-            events[0], events[1] = t, x13[0]
-            events[2] = math.sqrt(x13[3] ** 2 + x13[4] ** 2 + x13[5] ** 2)
-        done = False
-        finite = True
-        for i in range(13):
-            finite = finite and math.isfinite(x13[i])
-        for i in range(6):
-            finite = finite and math.isfinite(st.wrench[i])
-        if not finite:
-            outcome, done = DIVERGED, True
-        elif not np.isnan(events[0]) and x13[3] < stop_speed:
-            outcome, done = STOPPED, True
-            events[3] = t
-        elif np.isnan(events[0]) and x13[0] > length_m:
-            outcome, done = BOLTER, True
+        t = k * dt
+        code = trap_observe(rom, st, x, t, sc, stop_speed, length_m)
+        done = code != CONTINUE
+        if done:
+            outcome = code
         if k % stride == 0 or done or k == n_max:
-            _log_row(log[rows], t, x13, r, st)
+            _log_row(log[rows], t, sc.x13, sc.r, st)
             rows += 1
         if done or k == n_max:
             break
-        thrust = spool(thrust, throttle, af.thrust_mil, af.spool_tau, dt)
-        for i in range(3):  # the ground wrench into the body frame
-            ext[i] = r[0, i] * st.wrench[0] + r[1, i] * st.wrench[1] + r[2, i] * st.wrench[2]
-            ext[3 + i] = r[0, i] * st.wrench[3] + r[1, i] * st.wrench[4] + r[2, i] * st.wrench[5]
-        airframe_rk4_step(t, x, dt, (af, surfaces, thrust, wind, ext, dcm, coef, wrench), work)
-        t = (k + 1) * dt
-    events[4], events[5] = outcome, k + 1
+        thrust = trap_advance(af, st, surfaces, wind, x, thrust, throttle, dt, t, sc)
+    sc.events[4], sc.events[5] = outcome, k + 1
     return rows
 
 
-def run_trap_rom(cfg: Config, handover: Handover, rom, progress=None) -> ArrestResult:
-    """The trap with the ground ROMs `rom` (rom.runtime.GroundRom), compiled from the handover to
-    the end. The summary carries the envelope monitor's report under "envelope"."""
+class TrapSetup(NamedTuple):
+    """What the ROM trap starts from: the airframe less the ground components' share, the flight
+    state at the handover (flight model layout, landing-area frame) and the ROMs' fresh state."""
+    airframe: object
+    x: np.ndarray
+    ground: object          # rom.runtime.GroundState
+    surfaces: np.ndarray    # (4,) rad, locked
+    wind: np.ndarray        # (3,) air velocity, landing-area frame [m/s]
+    thrust_N: float
+    throttle: float
+
+
+def trap_setup(cfg: Config, handover: Handover, rom) -> TrapSetup:
     af = build_airframe(cfg)
     flight = FlightModelLoads(af, handover, cfg.scenario["arrest"]["throttle"])
     mass, inertia = _attached_share(cfg, handover)
     rest = af.inertia - inertia
     af = af._replace(mass=af.mass - mass, inertia=rest, inertia_inv=np.linalg.inv(rest))
-    a = cfg.scenario["arrest"]
     yaw0 = math.atan2(handover.pose.attitude[1, 0], handover.pose.attitude[0, 0])
-    st = new_ground_state(rom, yaw0, cfg.arresting_gear["engine"]["weight_setting_kg"])
+    ground = new_ground_state(rom, yaw0, cfg.arresting_gear["engine"]["weight_setting_kg"])
+    return TrapSetup(af, flight.x.copy(), ground, np.asarray(handover.surfaces, float), np.asarray(flight.wind, float),
+                     float(handover.thrust_N), float(cfg.scenario["arrest"]["throttle"]))
+
+
+def run_trap_rom(cfg: Config, handover: Handover, rom, progress=None) -> ArrestResult:
+    """The trap with the ground ROMs `rom` (rom.runtime.GroundRom), compiled from the handover to
+    the end. The summary carries the envelope monitor's report under "envelope"."""
+    su = trap_setup(cfg, handover, rom)
+    a = cfg.scenario["arrest"]
     dt = ROM_FRAME_S
     n_max = int(round(a["time_limit_s"] / dt))
     stride = max(1, int(round(a["log_interval_s"] / dt)))
     log = np.zeros((n_max // stride + 2, len(CHANNELS)))
-    events = np.full(6, np.nan)
-    x = flight.x.copy()
+    sc = new_trap_scratch()
     wall0 = time.perf_counter()
-    rows = _trap_loop(rom, st, af, np.asarray(handover.surfaces, float), np.asarray(flight.wind, float), x,
-                      float(handover.thrust_N), float(a["throttle"]), dt, n_max, stride, float(a["stop_speed_mps"]),
-                      float(cfg.carrier["deck"]["landing_area_length_m"]), log, events)
+    rows = _trap_loop(rom, su.ground, su.airframe, su.surfaces, su.wind, su.x, su.thrust_N, su.throttle, dt, n_max,
+                      stride, float(a["stop_speed_mps"]), float(cfg.carrier["deck"]["landing_area_length_m"]), log, sc)
     wall = time.perf_counter() - wall0
+    events, st = sc.events, su.ground
     if progress is not None:
         progress(events[5] * dt, a["time_limit_s"])
     log = np.nan_to_num(log[:rows], nan=0.0, posinf=0.0, neginf=0.0)

@@ -262,6 +262,28 @@ def _finite(x):
     return True
 
 
+@njit(cache=True, inline="always")
+def airborne_frame(model, st):
+    """One physics step with the commands in st.cmd, then the phase and its events (glide-path
+    capture, ramp clearance, the hook's place at the end). Returns False if the state blew up."""
+    prev_x = st.hook_deck[0]
+    plant_step(model, st)
+    if not _finite(st.x):
+        return False
+    phase = update_phase(st.phase[0], st.obs, st.hook_deck[0], model.beam_tan, model.level_height,
+                         model.threshold, model.carrier.landing_length, model.with_carrier)
+    if phase == PHASE_DESCENT and st.phase[0] == PHASE_LEVEL:
+        st.events[0] = st.t[0]
+    st.phase[0] = phase
+    if model.with_carrier:
+        x_hook = st.hook_deck[0]
+        if prev_x < 0.0 <= x_hook:
+            st.events[1] = st.obs[OBS_HOOK_HEIGHT]
+        if phase == PHASE_THRESHOLD or phase == PHASE_BOLTER:
+            st.events[2] = x_hook
+    return True
+
+
 @njit(cache=True)
 def run_batch(model, st, law, law_st, n_steps, log):
     """Fly with the built-in law for up to n_steps, until the engagement threshold or a bolter.
@@ -269,29 +291,16 @@ def run_batch(model, st, law, law_st, n_steps, log):
     Returns (steps taken, log rows written, finite): finite is False if the state blew up.
     """
     rows = 0
-    prev_x = st.hook_deck[0]
     for k in range(n_steps):
         if k % model.log_stride == 0 and rows < log.shape[0]:
             log_row(model, st, log[rows])
             rows += 1
         law_step(law, law_st, st.obs, model.dt, st.cmd)
-        plant_step(model, st)
-        if not _finite(st.x):
+        if not airborne_frame(model, st):
             return k + 1, rows, False
-        phase = update_phase(st.phase[0], st.obs, st.hook_deck[0], model.beam_tan, model.level_height,
-                             model.threshold, model.carrier.landing_length, model.with_carrier)
-        if phase == PHASE_DESCENT and st.phase[0] == PHASE_LEVEL:
-            st.events[0] = st.t[0]
-        st.phase[0] = phase
-        if model.with_carrier:
-            x_hook = st.hook_deck[0]
-            if prev_x < 0.0 <= x_hook:
-                st.events[1] = st.obs[OBS_HOOK_HEIGHT]
-            prev_x = x_hook
-            if phase == PHASE_THRESHOLD or phase == PHASE_BOLTER:
-                st.events[2] = x_hook
-                if rows < log.shape[0]:
-                    log_row(model, st, log[rows])
-                    rows += 1
-                return k + 1, rows, True
+        if st.phase[0] == PHASE_THRESHOLD or st.phase[0] == PHASE_BOLTER:
+            if rows < log.shape[0]:
+                log_row(model, st, log[rows])
+                rows += 1
+            return k + 1, rows, True
     return n_steps, rows, True
