@@ -376,6 +376,45 @@ def _bench_rom(args) -> int:
     return 0
 
 
+def _hil_text(out: dict) -> str:
+    tm = out["timing"]
+    lines = [f"hil over {out['link']}{' (lockstep)' if out['lockstep'] else ''}: {out['outcome']} at t = {out['t_s']:.3f} s; "
+             f"{out['sim_s']:.2f} s simulated in {out['wall_s']:.2f} s (real-time factor {out['realtime_factor']:.2f})"]
+    if out.get("engaged"):
+        lines.append(f"  wire {out['wire']} engaged at t = {out['t_engage_s']:.3f} s at {out['engaging_speed_mps']:.1f} m/s; "
+                     f"stopping distance {out['stopping_distance_m']:.1f} m; peak hook load {out['peak_hook_load_kN']:.0f} kN")
+    if tm.get("frames"):
+        lines.append(f"  frames {tm['frames']}: compute p50 {tm['compute_us_p50']:.1f} us, p99 {tm['compute_us_p99']:.1f} us; "
+                     f"lateness p50 {tm['lateness_us_p50']:.1f} us, p99 {tm['lateness_us_p99']:.1f} us, max "
+                     f"{tm['lateness_us_max']:.1f} us; overruns {tm['overruns']}")
+    lines.append(f"  controls: {out['link_counters']}; stale episodes {out['stale_controls']['episodes']}")
+    if out.get("dump"):
+        lines.append(f"  the state turned non-finite: last frames written to {out['dump']}")
+    return "\n".join(lines)
+
+
+def _hil_settings(args) -> dict:
+    from .config import load_hil_settings
+
+    settings = load_hil_settings(args.hil_file)
+    if getattr(args, "overrun", None):
+        settings["scheduler"]["overrun_policy"] = args.overrun
+    return settings
+
+
+def cmd_hil(args) -> int:
+    from .runtime.loop import HilOptions
+    from .runtime.session import run_session
+
+    cfg = _load(args)
+    opts = HilOptions(lockstep=args.lockstep, rate_hz=args.rate, duration_s=args.duration, priority=args.realtime_priority,
+                      cpu=args.cpu, dump_path=args.dump, quiet=args.json)
+    say = lambda m: print(m, file=sys.stderr)  # noqa: E731
+    out = run_session(cfg, _hil_settings(args), args.link, args.backend, args.rom, opts, say=say)
+    _emit(args, out, _hil_text(out))
+    return 0 if out["outcome"] in ("stopped", "threshold", "duration reached") else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="tailhook", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -421,6 +460,25 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("data", metavar="DATA", help="held-out dataset directory")
     v.add_argument("--fullorder-cases", type=int, default=1, metavar="N", help="cases also flown with the full-order "
                    "model in this run for the speed-up (default 1; 0: none)")
+    h = sub.add_parser("hil", help="the default scenario in real time (or lockstep) against an external flight "
+                       "controller over Zenoh, the PX4 simulator MAVLink protocol or ArduPilot's JSON SITL link")
+    h.add_argument("--link", choices=("zenoh", "px4", "ardupilot"), required=True, help="the link to the flight controller")
+    h.add_argument("--lockstep", action="store_true", help="advance only when the controller answers, as fast as "
+                   "both allow (default: paced by the wall clock)")
+    h.add_argument("--rate", type=float, default=1000.0, metavar="HZ", help="physics rate (default 1000; must match "
+                   "scenario.toml approach.dt_s)")
+    h.add_argument("--backend", choices=("rom", "none"), default="rom", help="ground loads after the threshold: rom "
+                   "(default) or none (end at the threshold)")
+    h.add_argument("--rom", metavar="FILE", help="ROM artifact (default: the shipped one)")
+    h.add_argument("--duration", type=float, metavar="S", help="stop after S simulated seconds")
+    h.add_argument("--hil-file", metavar="FILE", help="HIL settings TOML (rates, links, failsafes, sensors; default: "
+                   "the shipped hil.toml)")
+    h.add_argument("--overrun", choices=("continue", "halt"), help="on a frame that misses its deadline: count it "
+                   "and go on, or halt (default: hil.toml's)")
+    h.add_argument("--realtime-priority", type=int, metavar="N", help="run under SCHED_FIFO at priority N (1-99)")
+    h.add_argument("--cpu", type=int, metavar="N", help="pin the process to CPU N")
+    h.add_argument("--dump", default="hil_dump.npz", metavar="FILE", help="where the last frames go if the state "
+                   "turns non-finite (default hil_dump.npz)")
     b = sub.add_parser("bench", help="benchmarks: approach (real-time factor of the batch approach), "
                        "fullorder (FEM step time against OpenSeesPy), datagen (runs per hour, 1 and 2 workers), "
                        "rom (one frame of all ground ROMs; speed-up against the full-order trap)")
@@ -429,7 +487,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--rom", metavar="FILE", help="rom: the artifact (default: the shipped one)")
     b.add_argument("--repeats", type=int, default=5, metavar="N", help="timed repeats after a warm-up (default 5)")
     b.add_argument("--run-s", type=float, default=0.3, metavar="S", help="datagen: simulated seconds per run (default 0.3)")
-    for sp in (t, f, d, tr, v, b):
+    for sp in (t, f, d, tr, v, b, h):
         _config_args(sp)
         sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     for sp in (t, f, d, v):
@@ -441,6 +499,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.set_defaults(run=cmd_train)
     v.set_defaults(run=cmd_validate)
     b.set_defaults(run=cmd_bench)
+    h.set_defaults(run=cmd_hil)
     return p
 
 

@@ -61,3 +61,25 @@ def euler_to_quat_py(phi: float, theta: float, psi: float) -> np.ndarray:
     q = np.empty(4)
     euler_to_quat(phi, theta, psi, q)
     return q
+
+
+@njit(cache=True, inline="always")
+def dcm_to_quat(r, out):
+    """Write the unit quaternion (w, x, y, z) of the rotation matrix r into out (Shepperd's method:
+    the largest of the four squares first, so no division by a small number)."""
+    tr = r[0, 0] + r[1, 1] + r[2, 2]
+    if tr >= r[0, 0] and tr >= r[1, 1] and tr >= r[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + tr)
+        out[0], out[1], out[2], out[3] = 0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s
+    elif r[0, 0] >= r[1, 1] and r[0, 0] >= r[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
+        out[0], out[1], out[2], out[3] = (r[2, 1] - r[1, 2]) / s, 0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s
+    elif r[1, 1] >= r[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
+        out[0], out[1], out[2], out[3] = (r[0, 2] - r[2, 0]) / s, (r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s
+    else:
+        s = 2.0 * math.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
+        out[0], out[1], out[2], out[3] = (r[1, 0] - r[0, 1]) / s, (r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s
+    if out[0] < 0.0:
+        for i in range(4):
+            out[i] = -out[i]

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import copy
 import hashlib
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,7 +32,7 @@ SCHEMAS = {
     "hook": files.HOOK,
 }
 
-__all__ = ["Config", "ConfigError", "load_config", "DATA_DIR", "SECTIONS"]
+__all__ = ["Config", "ConfigError", "load_config", "load_hil_settings", "DATA_DIR", "SECTIONS"]
 
 
 @dataclass(frozen=True)
@@ -200,3 +201,23 @@ def load_config(config_dir: str | Path | None = None, **paths: str | Path | None
     sources["aero"] = aero_path
     _check_consistency(raw, sources)
     return Config(**raw, aero=aero, sources=sources)
+
+
+_KEY_CHUNK = re.compile(r"[A-Za-z0-9_\-]+")
+
+
+def load_hil_settings(path: str | Path | None = None) -> dict:
+    """The HIL runtime's settings (hil.toml: rates, links, failsafes, sensors), validated. Kept
+    apart from Config: they do not change the physical model, so not its digest either."""
+    p = DATA_DIR / "hil.toml" if path is None else Path(path)
+    data = validate(_read_toml(p), files.HIL, p.name)
+    if not _KEY_CHUNK.fullmatch(data["vehicle"]):
+        raise ConfigError(f"{p.name}: key 'vehicle': {data['vehicle']!r} is not a Zenoh key chunk; expected letters, "
+                          "digits, '_' or '-'")
+    key = data["px4"]["signing_key_hex"]
+    if key and not re.fullmatch(r"[0-9a-fA-F]{64}", key):
+        raise ConfigError(f"{p.name}: key 'px4.signing_key_hex': expected 64 hex digits (a 32-byte key) or \"\" for none")
+    cfgfile = data["zenoh"]["config_file"]
+    if cfgfile and not (p.parent / cfgfile).is_file() and not Path(cfgfile).is_file():
+        raise ConfigError(f"{p.name}: key 'zenoh.config_file': {cfgfile}: file not found")
+    return data

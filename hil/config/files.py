@@ -288,3 +288,64 @@ AERO = {
     **{axis: {c: {"values": F("table")} for c in COEFFICIENTS} for axis in CONTROL_AXES},
     **{f"rate_{k}": {c: TABLE for c in COEFFICIENTS} for k in ("p", "q", "r")},
 }
+
+
+def _divisor() -> Field:
+    return F("int", 1, 1_000_000)
+
+
+# controls[index] -> command: [index, scale, offset]
+_PX4_MAP = F("floats", -1.0e3, 1.0e3, length=3)
+# [servo channel (1-based), pwm_lo, pwm_hi, command at pwm_lo, command at pwm_hi]
+_AP_MAP = F("floats", -1.0e4, 1.0e4, length=5)
+
+HIL = {
+    "schema": F("str", choices=("tailhook.hil/1",)),
+    "vehicle": F("str"),
+    "rates": {"sensor_divisor": _divisor(), "gps_divisor": _divisor(), "state_divisor": _divisor(),
+              "link_divisor": _divisor(), "timing_divisor": _divisor()},
+    "scheduler": {
+        "spin_us": F("float", 0.0, 1.0e5),
+        "overrun_policy": F("str", choices=("continue", "halt")),
+        "lockstep_timeout_s": F("float", 1.0e-3, 3600.0),
+        "startup_timeout_s": F("float", 1.0e-3, 3600.0),
+    },
+    "failsafe": {
+        "controls_max_age_s": F("float", 1.0e-3, 60.0),
+        "on_stale": F("str", choices=("hold", "neutral")),
+        "dump_frames": F("int", 1, 1_000_000),
+    },
+    "zenoh": {
+        "mode": F("str", choices=("peer", "client")),
+        "listen": F("strs"),
+        "connect": F("strs"),
+        "multicast_scouting": F("bool"),
+        "config_file": F("str"),
+    },
+    "px4": {
+        "host": F("str"), "port": F("int", 1, 65535), "signing_key_hex": F("str"),
+        "system_id": F("int", 1, 255), "component_id": F("int", 0, 255),
+        "elevator": _PX4_MAP, "aileron": _PX4_MAP, "rudder": _PX4_MAP, "flap": _PX4_MAP, "throttle": _PX4_MAP,
+    },
+    "ardupilot": {
+        "host": F("str"), "port": F("int", 1, 65535),
+        "elevator": _AP_MAP, "aileron": _AP_MAP, "rudder": _AP_MAP, "flap": _AP_MAP, "throttle": _AP_MAP,
+    },
+    "sensors": {
+        "seed": F("int", 0, 2**63 - 1),
+        "accel_noise_mps2": F("float", 0.0, 10.0),
+        "gyro_noise_rps": F("float", 0.0, 1.0),
+        "mag_noise_gauss": F("float", 0.0, 1.0),
+        "baro_noise_hpa": F("float", 0.0, 10.0),
+        "diff_pressure_noise_hpa": F("float", 0.0, 10.0),
+        "gps_horizontal_noise_m": F("float", 0.0, 100.0),
+        "gps_vertical_noise_m": F("float", 0.0, 100.0),
+        "gps_velocity_noise_mps": F("float", 0.0, 10.0),
+    },
+    "home": {
+        "latitude_deg": F("float", -89.0, 89.0),
+        "longitude_deg": F("float", -180.0, 180.0),
+        "altitude_m": F("float", -500.0, 9000.0),
+        "mag_field_ned_gauss": vec3(-1.0, 1.0),
+    },
+}

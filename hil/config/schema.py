@@ -20,8 +20,8 @@ class ConfigError(ValueError):
 class Field:
     """One leaf value.
 
-    kind: "float", "int", "bool", "str", "floats" (list of numbers), "table" (list of equal-length
-    rows of numbers), "pid" (table kp/ki/kd).
+    kind: "float", "int", "bool", "str", "strs" (list of strings), "floats" (list of numbers),
+    "table" (list of equal-length rows of numbers), "pid" (table kp/ki/kd).
     lo/hi: inclusive range for numbers (each element of a list); None for unbounded.
     length: required list length for "floats" (None: any length >= min_length).
     choices: allowed values for "str".
@@ -38,6 +38,8 @@ class Field:
     def allowed(self) -> str:
         if self.kind == "bool":
             return "true or false"
+        if self.kind == "strs":
+            return "a list of strings"
         if self.kind == "str":
             return "one of " + ", ".join(repr(c) for c in self.choices) if self.choices else "a string"
         if self.kind == "pid":
@@ -90,6 +92,10 @@ def _check_leaf(v: Any, f: Field, where: str) -> Any:
         if not isinstance(v, str) or (f.choices and v not in f.choices):
             raise ConfigError(f"{where}: expected {f.allowed()}, got {v!r}")
         return v
+    if f.kind == "strs":
+        if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
+            raise ConfigError(f"{where}: expected {f.allowed()}, got {v!r}")
+        return list(v)
     if f.kind == "floats":
         if not isinstance(v, list):
             raise ConfigError(f"{where}: expected {f.allowed()}, got {v!r}")

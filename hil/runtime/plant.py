@@ -1,0 +1,239 @@
+"""The HIL plant: the default scenario one physics frame at a time, driven by outside commands.
+
+Airborne (RK4 airframe, deck motion, air wake) with the commands it is given, until the engagement
+threshold; then the trap with the ground ROMs (surfaces locked as at the threshold, the engine to
+the arrest throttle: hil/scenario/rom_trap.py's frame) until the aircraft stops, bolters or the
+trap's time limit passes. Without a ground backend the run ends at the threshold.
+
+Each frame refreshes `truth` (TRUTH layout, earth frame NED, body frame FRD): what the links publish
+and the sensors sample. In the trap the model's landing-area frame moves with the ship's velocity at
+the threshold, so NED = origin + v_ship (t - t_threshold) + R_ln p.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from ..airframe.dynamics import airframe_wrench
+from ..airframe.rigid_body import QUAT, RATE, VEL
+from ..config import Config, ConfigError
+from ..control.interface import N_CMD
+from ..frames import dcm_to_quat
+from ..scenario.arrest import _rz, handover_from_approach
+from ..scenario.build import build_approach
+from ..scenario.phases import PHASE_BOLTER, PHASE_DESCENT, PHASE_THRESHOLD
+from ..scenario.rom_trap import (BOLTER, CONTINUE, DIVERGED, ROM_FRAME_S, STOPPED, new_trap_scratch, trap_advance,
+                                 trap_observe, trap_setup)
+from ..scenario.simulation import airborne_frame
+
+TRUTH_CHANNELS = (
+    "t_s", "north_m", "east_m", "down_m", "vn_mps", "ve_mps", "vd_mps", "qw", "qx", "qy", "qz",
+    "p_rps", "q_rps", "r_rps", "fx_mps2", "fy_mps2", "fz_mps2", "airspeed_mps", "alpha_rad", "beta_rad",
+    "hook_load_N", "tire_nose_N", "tire_main_left_N", "tire_main_right_N", "wire", "engaged",
+)
+TRUTH = {n: i for i, n in enumerate(TRUTH_CHANNELS)}
+N_TRUTH = len(TRUTH_CHANNELS)
+_POS, _VEL, _Q, _W, _F, _AIR = 1, 4, 7, 11, 14, 17
+_LOADS = TRUTH["hook_load_N"]
+
+AIRBORNE, TRAP, ENDED = "airborne", "trap", "ended"
+
+
+@njit(cache=True)
+def airborne_truth(model, st, out):
+    """TRUTH of the airborne simulation state st."""
+    af, x, dcm = model.airframe, st.x, st.dcm
+    speed, alpha, beta = airframe_wrench(af, x, st.surfaces, st.thrust[0], st.wind_n, dcm, st.coef, st.wrench)
+    out[0] = st.t[0]
+    for i in range(3):
+        out[_POS + i] = x[i]
+        out[_VEL + i] = dcm[i, 0] * x[VEL] + dcm[i, 1] * x[VEL + 1] + dcm[i, 2] * x[VEL + 2]
+        out[_W + i] = x[RATE + i]
+        out[_F + i] = (st.wrench[i] + st.ext[i]) / af.mass
+    for i in range(4):
+        out[_Q + i] = x[QUAT + i]
+    out[_AIR], out[_AIR + 1], out[_AIR + 2] = speed, alpha, beta
+    for i in range(_LOADS, out.shape[0]):
+        out[i] = 0.0
+
+
+@njit(cache=True)
+def trap_frame(rom, ground, af, surfaces, wind, x, thrust, throttle, dt, k, sc, stop_speed, length_m):
+    """Trap frame k (time k dt after the threshold): the ROMs at the state, then the airframe's RK4
+    step. thrust: (1,) N, advanced in place. Returns rom_trap's outcome code or CONTINUE."""
+    t = k * dt
+    code = trap_observe(rom, ground, x, t, sc, stop_speed, length_m)
+    if code == CONTINUE:
+        thrust[0] = trap_advance(af, ground, surfaces, wind, x, thrust[0], throttle, dt, t, sc)
+    return code
+
+
+@njit(cache=True)
+def trap_truth(af, ground, x, surfaces, wind, thrust, t_s, t_since, r_ln, origin, ship_vel, sc, diag_cols, out):
+    """TRUTH of the trap's state x (landing-area frame) t_since [s] after the threshold."""
+    r = sc.dcm
+    speed, alpha, beta = airframe_wrench(af, x, surfaces, thrust, wind, r, sc.coef, sc.wrench)
+    out[0] = t_s
+    rn = sc.r  # body -> NED, in the scratch's attitude matrix (the next trap frame recomputes it)
+    for i in range(3):
+        for j in range(3):
+            rn[i, j] = r_ln[i, 0] * r[0, j] + r_ln[i, 1] * r[1, j] + r_ln[i, 2] * r[2, j]
+    for i in range(3):
+        out[_POS + i] = origin[i] + ship_vel[i] * t_since + r_ln[i, 0] * x[0] + r_ln[i, 1] * x[1] + r_ln[i, 2] * x[2]
+        out[_VEL + i] = ship_vel[i] + rn[i, 0] * x[VEL] + rn[i, 1] * x[VEL + 1] + rn[i, 2] * x[VEL + 2]
+        out[_W + i] = x[RATE + i]
+        gw = r[0, i] * ground.wrench[0] + r[1, i] * ground.wrench[1] + r[2, i] * ground.wrench[2]  # ground force, body
+        out[_F + i] = (sc.wrench[i] + gw) / af.mass
+    q = sc.coef[:4]
+    dcm_to_quat(rn, q)
+    for i in range(4):
+        out[_Q + i] = q[i]
+    out[_AIR], out[_AIR + 1], out[_AIR + 2] = speed, alpha, beta
+    for i in range(4):
+        out[_LOADS + i] = ground.diag[diag_cols[i]]
+    out[_LOADS + 4] = ground.wire[0] + 1
+    out[_LOADS + 5] = ground.engaged[0]
+
+
+@dataclass
+class PlantEvent:
+    t_s: float
+    name: str
+    detail: str = ""
+
+
+@dataclass
+class HilPlant:
+    """The scenario as a plant: `step(cmd)` advances one physics frame (dt) with the commands cmd
+    (N_CMD: elevator, aileron, rudder, flap [rad], throttle); `truth` and `obs` describe the state."""
+    cfg: Config
+    rom: object = None                  # hil.roms.LoadedRom, or None: end at the threshold
+    phase: str = AIRBORNE
+    outcome: str | None = None          # once ENDED: threshold, bolter, stopped, time limit, diverged
+    events: list = field(default_factory=list)
+    frames: int = 0
+
+    def __post_init__(self):
+        self.sim = build_approach(self.cfg)
+        self.dt = self.sim.model.dt
+        if self.rom is not None and abs(self.dt - ROM_FRAME_S) > 1e-12:
+            raise ConfigError(f"scenario.toml: key 'approach.dt_s': {self.dt} s; the ROM backend's frame is "
+                              f"{ROM_FRAME_S} s, so the physics step must be too")
+        self.truth = np.zeros(N_TRUTH)
+        self.trim_cmd = self.sim.state.cmd.copy()
+        self._captured = False
+        airborne_truth(self.sim.model, self.sim.state, self.truth)
+
+    @property
+    def obs(self) -> np.ndarray:
+        """The flight controller's observation (hil.control.interface), current through the threshold."""
+        return self.sim.state.obs
+
+    @property
+    def t_s(self) -> float:
+        return float(self.truth[0])
+
+    def step(self, cmd: np.ndarray) -> None:
+        if self.phase == AIRBORNE:
+            self._airborne(cmd)
+        elif self.phase == TRAP:
+            self._trap()
+        self.frames += 1
+
+    def _end(self, outcome: str) -> None:
+        self.phase, self.outcome = ENDED, outcome
+        self.events.append(PlantEvent(self.t_s, outcome))
+
+    def _airborne(self, cmd: np.ndarray) -> None:
+        m, st = self.sim.model, self.sim.state
+        st.cmd[:N_CMD] = cmd
+        finite = airborne_frame(m, st)
+        if finite:
+            airborne_truth(m, st, self.truth)
+        if not self._captured and st.phase[0] >= PHASE_DESCENT:
+            self._captured = True
+            self.events.append(PlantEvent(float(st.t[0]), "glide path captured"))
+        if not finite:
+            self._end("diverged")
+        elif st.phase[0] == PHASE_BOLTER:
+            self._end("bolter")
+        elif st.phase[0] == PHASE_THRESHOLD:
+            self.events.append(PlantEvent(float(st.t[0]), "threshold", f"hook {st.hook_deck[0]:.1f} m past the ramp"))
+            if self.rom is None:
+                self._end("threshold")
+            else:
+                self._start_trap()
+
+    def _start_trap(self) -> None:
+        from rom.runtime import DIAG
+
+        st, carrier = self.sim.state, self.sim.model.carrier
+        self.handover = handover_from_approach(self.cfg, self.sim)
+        self.setup = trap_setup(self.cfg, self.handover, self.rom.model)
+        self.r_ln = st.ship_dcm @ _rz(carrier.angled)
+        self.origin = st.ship_pos + st.ship_dcm @ carrier.ramp
+        self.ship_vel = st.ship_vel.copy()
+        self.t0 = float(st.t[0])
+        self.sc = new_trap_scratch()
+        self.sc.events[0] = np.nan
+        self.thrust = np.array([self.setup.thrust_N])
+        self.k = 0
+        self.peaks = np.zeros(4)  # hook load, nose, main left, main right tire [N]
+        self.diag_cols = np.array([DIAG["hook_load_N"], DIAG["nose_tire_N"], DIAG["main_left_tire_N"],
+                                   DIAG["main_right_tire_N"]], dtype=np.int64)
+        a = self.cfg.scenario["arrest"]
+        self.stop_speed, self.k_max = float(a["stop_speed_mps"]), int(round(a["time_limit_s"] / self.dt))
+        self.length_m = float(self.cfg.carrier["deck"]["landing_area_length_m"])
+        self.phase = TRAP
+
+    def _trap(self) -> None:
+        su = self.setup
+        code = trap_frame(self.rom.model, su.ground, su.airframe, su.surfaces, su.wind, su.x, self.thrust,
+                          su.throttle, self.dt, self.k, self.sc, self.stop_speed, self.length_m)
+        was_engaged = not math.isnan(self.sc.events[0])
+        self.k += 1
+        t_since = self.k * self.dt
+        trap_truth(su.airframe, su.ground, su.x, su.surfaces, su.wind, self.thrust[0], self.t0 + t_since, t_since,
+                   self.r_ln, self.origin, self.ship_vel, self.sc, self.diag_cols, self.truth)
+        np.maximum(self.peaks, self.truth[_LOADS:_LOADS + 4], out=self.peaks)
+        if was_engaged and not getattr(self, "_engaged_said", False):
+            self._engaged_said = True
+            self.events.append(PlantEvent(self.t0 + self.sc.events[0], "engaged",
+                                          f"wire {int(su.ground.wire[0]) + 1} at {self.sc.events[2]:.1f} m/s"))
+        if code == STOPPED:
+            self._end("stopped")
+        elif code == BOLTER:
+            self._end("bolter")
+        elif code == DIVERGED:
+            self._end("diverged")
+        elif self.k >= self.k_max:
+            self._end("time limit")
+
+    def summary(self) -> dict:
+        """Outcome and, after a trap, the engagement and the peak loads seen."""
+        out = {"outcome": self.outcome, "phase": self.phase, "t_s": self.t_s, "frames": self.frames}
+        if hasattr(self, "sc"):
+            ev = self.sc.events
+            engaged = not math.isnan(ev[0])
+            out.update(engaged=engaged, t_threshold_s=self.t0,
+                       t_engage_s=self.t0 + float(ev[0]) if engaged else None,
+                       engaging_speed_mps=float(ev[2]) if engaged else None,
+                       wire=int(self.setup.ground.wire[0]) + 1 if engaged else None,
+                       stopping_distance_m=float(self.setup.x[0] - ev[1]) if engaged else None,
+                       peak_hook_load_kN=self.peaks[0] / 1e3, peak_nlg_kN=self.peaks[1] / 1e3,
+                       peak_mlg_left_kN=self.peaks[2] / 1e3, peak_mlg_right_kN=self.peaks[3] / 1e3)
+        return out
+
+
+def warm_up(cfg: Config, rom=None) -> None:
+    """Compile (or load from numba's cache) every kernel the plant runs, before a clock starts: one
+    airborne frame, then, with a ROM, one trap frame from that state."""
+    p = HilPlant(cfg, rom)
+    p.step(p.trim_cmd)
+    if rom is not None:
+        p._start_trap()
+        p.step(p.trim_cmd)
