@@ -230,6 +230,8 @@ def cmd_bench(args) -> int:
         return _bench_datagen(args)
     if args.name == "rom":
         return _bench_rom(args)
+    if args.name == "hil":
+        return _bench_hil(args)
     cfg = _load(args)
     run_approach(cfg)  # compile and warm up
     rtf, step_us = [], []
@@ -415,6 +417,21 @@ def cmd_hil(args) -> int:
     return 0 if out["outcome"] in ("stopped", "threshold", "duration reached") else 1
 
 
+def _bench_hil(args) -> int:
+    from .runtime.session import bench_hil
+
+    out = bench_hil(_load(args), _hil_settings(args), args.seconds, args.rom, args.hil_file,
+                    say=lambda m: print(m, file=sys.stderr))
+    _emit(args, out, (
+        f"hil at 1 kHz for {out['seconds']:g} s (ROM backend, Zenoh link, external reference controller; "
+        f"{out['runs']} runs of the scenario): lateness p50 {out['lateness_us_p50']:.1f} us, p99 {out['lateness_us_p99']:.1f} us, "
+        f"max {out['lateness_us_max']:.1f} us; compute p50 {out['compute_us_p50']:.1f} us, p99 {out['compute_us_p99']:.1f} us; "
+        f"overruns {out['overruns']} ({100 * out['overrun_fraction']:.3f} %); drift {out['drift_ms']:.2f} ms\n"
+        f"  lockstep with the same controller: real-time factor {out['lockstep_realtime_factor']:.2f} "
+        f"({out['lockstep_outcome']})"))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="tailhook", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -481,9 +498,13 @@ def build_parser() -> argparse.ArgumentParser:
                    "turns non-finite (default hil_dump.npz)")
     b = sub.add_parser("bench", help="benchmarks: approach (real-time factor of the batch approach), "
                        "fullorder (FEM step time against OpenSeesPy), datagen (runs per hour, 1 and 2 workers), "
-                       "rom (one frame of all ground ROMs; speed-up against the full-order trap)")
-    b.add_argument("name", metavar="NAME", choices=("approach", "fullorder", "datagen", "rom"),
-                   help="approach, fullorder, datagen or rom")
+                       "rom (one frame of all ground ROMs; speed-up against the full-order trap), hil (the real-time loop's "
+                       "timing with the Zenoh link and the external controller)")
+    b.add_argument("name", metavar="NAME", choices=("approach", "fullorder", "datagen", "rom", "hil"),
+                   help="approach, fullorder, datagen, rom or hil")
+    b.add_argument("--seconds", type=float, default=60.0, metavar="S", help="hil: seconds at the real-time rate "
+                   "(default 60)")
+    b.add_argument("--hil-file", metavar="FILE", help="hil: HIL settings TOML (default: the shipped hil.toml)")
     b.add_argument("--rom", metavar="FILE", help="rom: the artifact (default: the shipped one)")
     b.add_argument("--repeats", type=int, default=5, metavar="N", help="timed repeats after a warm-up (default 5)")
     b.add_argument("--run-s", type=float, default=0.3, metavar="S", help="datagen: simulated seconds per run (default 0.3)")

@@ -9,7 +9,7 @@ Zenoh: subscribes to tailhook/<vehicle>/state, answers each state frame on .../c
 law's commands (so lockstep advances at the link rate). PX4: the flight controller's side of the
 simulator protocol: connects to the simulator's TCP port, answers each HIL_SENSOR with
 HIL_ACTUATOR_CONTROLS (controls mapped back through hil.toml's [px4] mapping); the carrier-relative
-observation comes in DEBUG_FLOAT_ARRAY (name "tailhook_obs"), what a ship-relative navigation
+observation comes in DEBUG_FLOAT_ARRAY (name "thk_obs"), what a ship-relative navigation
 system would give it.
 """
 
@@ -30,6 +30,7 @@ from hil.config import load_config, load_hil_settings  # noqa: E402
 from hil.control.interface import N_CMD, N_OBS  # noqa: E402
 from hil.control.reference_law import law_step  # noqa: E402
 from hil.links.payloads import CONTROL_FIELDS, OBS_NAMES, SCHEMA  # noqa: E402
+from hil.links.px4_link import OBS_ARRAY_NAME  # noqa: E402
 from hil.scenario.build import build_approach  # noqa: E402
 
 
@@ -58,7 +59,7 @@ def run_zenoh(args, cfg, settings) -> int:
     conf.insert_json5("scouting/multicast/enabled", json.dumps(False))
     prefix = f"tailhook/{args.vehicle}"
     obs = np.zeros(N_OBS)
-    answered = 0
+    answered, last_t = 0, -1.0
     with zenoh.open(conf) as session:
         pub = session.declare_publisher(f"{prefix}/controls", encoding=zenoh.Encoding.APPLICATION_JSON,
                                         congestion_control=zenoh.CongestionControl.BLOCK, express=True)
@@ -74,6 +75,9 @@ def run_zenoh(args, cfg, settings) -> int:
                 time.sleep(0.0001)
                 continue
             msg = json.loads(sample.payload.to_bytes())
+            if msg["t_s"] < last_t:  # the simulator started the scenario again
+                law = Law(cfg, period)
+            last_t = msg["t_s"]
             if msg.get("phase") != "airborne":
                 cmd = law.cmd
             else:
@@ -118,11 +122,11 @@ def run_px4(args, cfg, settings) -> int:
         if msg is None:
             continue
         kind = msg.get_type()
-        if kind == "DEBUG_FLOAT_ARRAY" and msg.name == "tailhook_obs":
+        if kind == "DEBUG_FLOAT_ARRAY" and msg.name == OBS_ARRAY_NAME:
             obs[:] = msg.data[:N_OBS]
             airborne = msg.array_id == 0
             have_obs = True
-        elif kind == "STATUSTEXT" and any(e in msg.text for e in args.exit_on):
+        elif kind == "STATUSTEXT" and any(msg.text.startswith(e) for e in args.exit_on):
             break
         elif kind == "HIL_SENSOR":
             cmd = law.update(obs) if (have_obs and airborne) else law.cmd

@@ -24,7 +24,7 @@ OBS_NAMES = ("time_s", "airspeed_mps", "alpha_rad", "beta_rad", "roll_rad", "pit
              "r_rps", "hook_height_m", "aim_height_m", "aim_height_rate_mps", "range_m", "range_rate_mps",
              "lateral_m", "lateral_rate_mps", "climb_rate_mps", "altitude_m")
 MAX_CONTROL_BYTES = 4096
-RANGE_SLACK = 1e-9  # a limit computed in another unit or order may differ in the last digits
+RANGE_SLACK = 1e-6  # of the range: a limit computed in another unit, or sent as float32, differs in the last digits
 
 
 class PayloadError(ValueError):
@@ -92,7 +92,8 @@ def decode_controls(payload: bytes, lo: np.ndarray, hi: np.ndarray) -> tuple[int
             raise PayloadError(f"controls: {name!r} {v!r}; expected a number")
         if not math.isfinite(v):
             raise PayloadError(f"controls: {name!r} is not finite")
-        if not lo[i] - RANGE_SLACK <= v <= hi[i] + RANGE_SLACK:
+        slack = RANGE_SLACK * (hi[i] - lo[i])
+        if not lo[i] - slack <= v <= hi[i] + slack:
             raise PayloadError(f"controls: {name!r} {v!r} out of range; expected [{lo[i]:g}, {hi[i]:g}]")
         cmd[i] = v
     return frame, cmd

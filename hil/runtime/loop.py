@@ -33,6 +33,7 @@ class HilOptions:
     cpu: int | None = None
     dump_path: str = "hil_dump.npz"
     quiet: bool = False
+    repeat: bool = False                # fly the scenario again when it ends, until duration_s (benchmarks)
 
 
 RESEND_S = 0.1  # waiting for an answer, the frame is sent again this often
@@ -62,6 +63,8 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
     """Run the scenario against `link` (hil/links: send, receive, timing, event, counters, close)."""
     warm_up(cfg, rom)
     plant = HilPlant(cfg, rom)
+    # Repeats fly fresh plants built now, before the clock starts (a build takes milliseconds).
+    spares = [HilPlant(cfg, rom) for _ in range(int(opts.duration_s // 20.0) + 1)] if opts.repeat and opts.duration_s else []
     if abs(opts.rate_hz * plant.dt - 1.0) > 1e-9:
         raise ValueError(f"--rate {opts.rate_hz:g} Hz: the physics step is {plant.dt:g} s "
                          f"(scenario.toml approach.dt_s), so the rate must be {1.0 / plant.dt:g} Hz")
@@ -87,6 +90,7 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
     stale = {"count": 0, "frames": 0, "now": False}
     lockstep_lost = False
     startup_s = 0.0
+    runs = 1
     events_sent = 0
     overran_halt = False
     k = 0
@@ -97,7 +101,13 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
         gc.disable()
         pacer.start()
         wake = pacer.deadline(0)
-        while plant.phase != ENDED and k < n_max and stop.signal is None:
+        while k < n_max and stop.signal is None:
+            if plant.phase == ENDED:
+                if not spares:
+                    break
+                link.event(plant.t_s, "run ended", plant.outcome or "")
+                plant, events_sent = spares.pop(), 0
+                runs += 1
             if not opts.lockstep and k > 0:
                 wake = pacer.wait(k)
             else:
@@ -109,11 +119,13 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
             if gps_due:
                 gps_sample(sm, plant.truth, rng, gps)
             link_due = k % link_div == 0
+            waited_ns = 0
             link.send(k, plant, imu if k % sensor_div == 0 else None, gps if gps_due else None, k % state_div == 0,
                       link_due)
             if link_due:
                 timeout = sch["startup_timeout_s"] if k == 0 else sch["lockstep_timeout_s"]
                 wait = opts.lockstep or k == 0
+                t_wait = time.monotonic_ns()
                 got = link.receive(k, wait, min(timeout, RESEND_S) if wait else 0.0)
                 waited = RESEND_S
                 while wait and got is None and waited < timeout and stop.signal is None:
@@ -121,6 +133,7 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
                     link.send(k, plant, imu if k % sensor_div == 0 else None, gps if gps_due else None, False, True)
                     got = link.receive(k, True, min(RESEND_S, timeout - waited))
                     waited += RESEND_S
+                waited_ns = time.monotonic_ns() - t_wait
                 if k == 0:  # the clock starts once the controller has answered the first frame
                     startup_s = time.perf_counter() - wall0
                     wall0 = time.perf_counter()
@@ -155,7 +168,7 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
                 events_sent += 1
             done = time.monotonic_ns()
             overran = not opts.lockstep and k > 0 and done > deadline + pacer.period_ns
-            timer.record(done - wake, max(0, wake - deadline) if not opts.lockstep else 0, overran)
+            timer.record(done - wake - waited_ns, max(0, wake - deadline) if not opts.lockstep else 0, overran)
             if k % timing_div == 0 and k > 0:
                 link.timing(dict(timer.report(timing_div), t_s=plant.t_s))
             if overran and sch["overrun_policy"] == "halt":
@@ -170,9 +183,11 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
         for s, h in old.items():
             signal.signal(s, h)
     wall = time.perf_counter() - wall0
+    drift_ms = ((time.monotonic_ns() - pacer.t0) / 1e6 - k * plant.dt * 1e3) if not opts.lockstep and k > 0 else None
     summary = plant.summary()
     summary.update(link=link.name, lockstep=opts.lockstep, rate_hz=opts.rate_hz, sim_s=k * plant.dt, wall_s=wall,
-                   realtime_factor=k * plant.dt / wall if wall > 0 else None, timing=timer.report(),
+                   realtime_factor=k * plant.dt / wall if wall > 0 else None, runs=runs,
+                   timing=dict(timer.report(), overrun_fraction=timer.overruns / max(k, 1), drift_ms=drift_ms),
                    startup_wait_s=startup_s, link_counters=link.counters(), stale_controls={"episodes": stale["count"], "frames": stale["frames"]},
                    process=notes)
     if stop.signal is not None:

@@ -12,8 +12,8 @@ import numpy as np
 
 
 class FrameTimer:
-    """Per-frame compute [ns] (wake-up to the end of the frame's work) and lateness [ns] (wake-up
-    after the deadline), preallocated for `capacity` frames (older frames are overwritten)."""
+    """Per-frame compute [ns] (wake-up to the end of the frame's work, less any wait for the
+    controller's answer) and lateness [ns] (wake-up after the deadline), preallocated for `capacity` frames (older frames are overwritten)."""
 
     def __init__(self, capacity: int):
         self.compute = np.zeros(capacity, np.int64)

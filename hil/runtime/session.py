@@ -52,3 +52,41 @@ def run_session(cfg: Config, settings: dict, link_kind: str, backend: str, rom_p
         return run_hil(cfg, settings, link, rom, opts, say=say)
     finally:
         link.close()
+
+
+def _reference_fc(link: str, settings_path: str | None) -> "subprocess.Popen":
+    import subprocess
+    import sys
+
+    tool = Path(__file__).resolve().parents[2] / "tools" / "reference_fc.py"
+    cmd = [sys.executable, str(tool), "--link", link, "--max-s", "900"]
+    if settings_path:
+        cmd += ["--hil-file", str(settings_path)]
+    return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def bench_hil(cfg: Config, settings: dict, seconds: float, rom_path: str | None = None,
+              settings_path: str | None = None, say=print) -> dict:
+    """The loop at its rate for `seconds` with the ROM backend, the Zenoh link and the external
+    reference controller (a separate process) flying the scenario again and again; then one
+    lockstep run of the scenario with the same controller, for its real-time factor."""
+    out = {"benchmark": "hil", "seconds": seconds}
+    for lockstep in (False, True):
+        fc = _reference_fc("zenoh", settings_path)
+        try:
+            opts = HilOptions(lockstep=lockstep, duration_s=None if lockstep else seconds, quiet=True,
+                              repeat=not lockstep)
+            res = run_session(cfg, settings, "zenoh", "rom", rom_path, opts, say=say)
+        finally:
+            fc.terminate()
+            fc.wait(10)
+        if lockstep:
+            out.update(lockstep_realtime_factor=res["realtime_factor"], lockstep_outcome=res["outcome"],
+                       lockstep_sim_s=res["sim_s"])
+        else:
+            t = res["timing"]
+            out.update({k: t[k] for k in ("lateness_us_p50", "lateness_us_p99", "lateness_us_max", "compute_us_p50",
+                                          "compute_us_p99", "overrun_fraction", "drift_ms")},
+                       frames=t["frames"], overruns=t["overruns"], runs=res["runs"],
+                       stale_episodes=res["stale_controls"]["episodes"], controls=res["link_counters"]["controls"])
+    return out
