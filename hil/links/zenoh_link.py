@@ -88,5 +88,8 @@ class ZenohLink:
         for s in self._subs:
             s.undeclare()
         time.sleep(0.05)  # let the reliable events flush
-        self.session.close()
+        try:
+            self.session.close()
+        except self._zenoh.ZError:  # a peer that died without closing can make the close time out
+            pass
 
