@@ -18,7 +18,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import queue
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -63,18 +65,28 @@ def run_zenoh(args, cfg, settings) -> int:
     with zenoh.open(conf) as session:
         pub = session.declare_publisher(f"{prefix}/controls", encoding=zenoh.Encoding.APPLICATION_JSON,
                                         congestion_control=zenoh.CongestionControl.BLOCK, express=True)
-        sub = session.declare_subscriber(f"{prefix}/state", zenoh.handlers.FifoChannel(64))
-        events = session.declare_subscriber(f"{prefix}/events", zenoh.handlers.FifoChannel(64))
+        states: queue.Queue = queue.Queue(maxsize=64)
+        ended = threading.Event()
+
+        def on_event(sample):
+            if json.loads(sample.payload.to_bytes()).get("event") in args.exit_on:
+                ended.set()
+
+        # Callbacks only enqueue (Zenoh's threads must not block); the main thread waits on the queue.
+        def on_state(sample):
+            try:
+                states.put_nowait(sample.payload.to_bytes())
+            except queue.Full:  # the newest frame matters; the loop sends a waited-for frame again
+                pass
+
+        subs = [session.declare_subscriber(f"{prefix}/state", on_state),
+                session.declare_subscriber(f"{prefix}/events", on_event)]
         deadline = time.monotonic() + args.max_s
-        while time.monotonic() < deadline:
-            ev = events.try_recv()
-            if ev is not None and json.loads(ev.payload.to_bytes()).get("event") in args.exit_on:
-                break
-            sample = sub.try_recv()
-            if sample is None:
-                time.sleep(0.0001)
+        while time.monotonic() < deadline and not ended.is_set():
+            try:
+                msg = json.loads(states.get(timeout=0.2))
+            except queue.Empty:
                 continue
-            msg = json.loads(sample.payload.to_bytes())
             if msg["t_s"] < last_t:  # the simulator started the scenario again
                 law = Law(cfg, period)
             last_t = msg["t_s"]
@@ -89,6 +101,8 @@ def run_zenoh(args, cfg, settings) -> int:
             out.update({name: float(cmd[i]) for i, name in enumerate(CONTROL_FIELDS)})
             pub.put(json.dumps(out).encode())
             answered += 1
+        for sub in subs:
+            sub.undeclare()
     print(json.dumps({"link": "zenoh", "answered": answered}))
     return 0
 

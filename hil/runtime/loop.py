@@ -105,7 +105,7 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
             if plant.phase == ENDED:
                 if not spares:
                     break
-                link.event(plant.t_s, "run ended", plant.outcome or "")
+                link.event(plant.t_s, "scenario restarted", plant.outcome or "")
                 plant, events_sent = spares.pop(), 0
                 runs += 1
             if not opts.lockstep and k > 0:
