@@ -96,6 +96,19 @@ def test_external_controller_over_the_px4_link_flies_to_a_trap_in_lockstep(tmp_p
     assert res["link_counters"]["heartbeats_received"] >= 1
 
 
+def _mav_client(port):
+    """A MAVLink 2 client of the simulator's PX4 port, once the simulator listens."""
+    os.environ["MAVLINK20"] = "1"
+    from pymavlink import mavutil
+
+    for _ in range(100):
+        try:
+            return mavutil.mavlink_connection(f"tcp:127.0.0.1:{port}", source_system=1, source_component=1, retries=0)
+        except OSError:
+            time.sleep(0.2)
+    raise AssertionError(f"nothing listens on {port}")
+
+
 def _pwm_command(hil, pwm):
     lo, hi = command_limits(load_config())
     cmd = []
@@ -181,19 +194,10 @@ def test_stale_controls_a_killed_controller_and_hostile_zenoh_messages(tmp_path)
 
 
 def test_garbage_and_non_finite_controls_on_the_px4_link(tmp_path):
-    os.environ["MAVLINK20"] = "1"
-    from pymavlink import mavutil
-
     hil_file = _settings_file(tmp_path, px4_port=14561)
     sim = _sim(["--link", "px4", "--lockstep", "--backend", "none", "--duration", "0.2"], hil_file)
     time.sleep(1.0)
-    conn = None
-    for _ in range(100):
-        try:
-            conn = mavutil.mavlink_connection("tcp:127.0.0.1:14561", source_system=1, source_component=1, retries=0)
-            break
-        except OSError:
-            time.sleep(0.2)
+    conn = _mav_client(14561)
     answered, t0 = 0, time.time()
     while sim.poll() is None and time.time() - t0 < 60:
         msg = conn.recv_match(type="HIL_SENSOR", blocking=True, timeout=0.5)
@@ -297,3 +301,43 @@ def test_controls_out_of_range_or_of_another_schema_are_refused():
             decode_controls(json.dumps(bad).encode(), LO, HI)
     with pytest.raises(PayloadError, match="not finite"):
         decode_controls(json.dumps(ok).replace("0.5", "NaN").encode(), LO, HI)
+
+
+def test_px4_signing_refuses_unsigned_controls(tmp_path):
+    """With a signing key the link takes only signed HIL_ACTUATOR_CONTROLS: the unsigned answers
+    are refused (the loop sends the frame again) until the client signs."""
+    key = "ab" * 32
+    hil_file = _settings_file(tmp_path, px4_port=14562, extra=(('signing_key_hex = ""', f'signing_key_hex = "{key}"'),))
+    sim = _sim(["--link", "px4", "--lockstep", "--backend", "none", "--duration", "0.1"], hil_file)
+    conn = _mav_client(14562)
+    unsigned, stamps, t0 = 0, [], time.time()
+    while sim.poll() is None and time.time() - t0 < 60:
+        msg = conn.recv_match(type="HIL_SENSOR", blocking=True, timeout=0.5)
+        if msg is None:
+            continue
+        if unsigned == 3 and conn.mav.signing.secret_key is None:
+            conn.setup_signing(bytes.fromhex(key), sign_outgoing=True)
+        unsigned += conn.mav.signing.secret_key is None
+        stamps.append(msg.time_usec)
+        conn.mav.hil_actuator_controls_send(msg.time_usec, [0.0, 0.0, 0.0, 0.6] + [0.0] * 12, 129, 1)
+    res = _result(sim)
+    assert res["outcome"] == "duration reached", res
+    assert unsigned == 3 and res["link_counters"]["controls"]["accepted"] >= 25
+    assert len(set(stamps[:4])) == 1 and stamps[4] > stamps[3]  # frame 0 sent again until a signed answer came
+
+
+class _SlowLink(_BlowUpLink):
+    """Trim-like controls at once; frame 200 takes 5 ms (an overrun at 1 kHz)."""
+
+    def send(self, k, plant, imu, gps, state_due, link_due):
+        if k == 200:
+            time.sleep(0.005)
+
+
+def test_an_overrun_halts_the_run_when_the_policy_says_so():
+    cfg = load_config()
+    hil = load_hil_settings()
+    hil["scheduler"]["overrun_policy"] = "halt"
+    res = run_hil(cfg, hil, _SlowLink(), None, HilOptions(duration_s=1.0, quiet=True), say=lambda m: None)
+    assert res["outcome"] == "overrun" and res["timing"]["overruns"] >= 1
+    assert res["timing"]["frames"] <= 202  # at frame 200 at the latest (a busy machine may overrun sooner)

@@ -45,6 +45,7 @@ class ZenohLink:
 
         self._zenoh = zenoh
         self.prefix = f"tailhook/{settings['vehicle']}"
+        self.max_age_ns = int(settings["failsafe"]["controls_max_age_s"] * 1e9)
         self.session = zenoh.open(zenoh_config(settings, base_dir))
         json_enc = zenoh.Encoding.APPLICATION_JSON
         pub = lambda name, **kw: self.session.declare_publisher(f"{self.prefix}/{name}", encoding=json_enc, **kw)  # noqa: E731
@@ -73,7 +74,9 @@ class ZenohLink:
             got = self.controls.wait_for_frame(k, timeout_s)
         else:
             got = self.controls.latest()
-        return pilot if pilot is not None else got
+        if pilot is not None and time.monotonic_ns() - pilot[1] <= self.max_age_ns:
+            return pilot
+        return got
 
     def timing(self, report: dict) -> None:
         self.pub_timing.put(encode_json(report))
