@@ -31,42 +31,38 @@ class PayloadError(ValueError):
     """A message that is malformed, of another schema, out of range or not finite."""
 
 
-def _list(a) -> list:
-    return [float(v) for v in a]
+_T = TRUTH
+_DUMPS = json.JSONEncoder(separators=(",", ":")).encode
 
 
 def encode_state(frame: int, phase: str, truth: np.ndarray, obs: np.ndarray) -> bytes:
-    t = TRUTH
-    return json.dumps({
-        "schema": SCHEMA, "frame": frame, "t_s": float(truth[t["t_s"]]), "phase": phase,
-        "position_ned_m": _list(truth[t["north_m"]:t["north_m"] + 3]),
-        "velocity_ned_mps": _list(truth[t["vn_mps"]:t["vn_mps"] + 3]),
-        "quaternion_wxyz": _list(truth[t["qw"]:t["qw"] + 4]),
-        "rates_frd_rps": _list(truth[t["p_rps"]:t["p_rps"] + 3]),
-        "airspeed_mps": float(truth[t["airspeed_mps"]]), "alpha_rad": float(truth[t["alpha_rad"]]),
-        "beta_rad": float(truth[t["beta_rad"]]),
-        "obs": dict(zip(OBS_NAMES, _list(obs))),
-    }, separators=(",", ":")).encode()
+    t = truth.tolist()  # C-level conversion: the loop pays for this every link frame
+    return _DUMPS({
+        "schema": SCHEMA, "frame": frame, "t_s": t[_T["t_s"]], "phase": phase,
+        "position_ned_m": t[_T["north_m"]:_T["north_m"] + 3], "velocity_ned_mps": t[_T["vn_mps"]:_T["vn_mps"] + 3],
+        "quaternion_wxyz": t[_T["qw"]:_T["qw"] + 4], "rates_frd_rps": t[_T["p_rps"]:_T["p_rps"] + 3],
+        "airspeed_mps": t[_T["airspeed_mps"]], "alpha_rad": t[_T["alpha_rad"]], "beta_rad": t[_T["beta_rad"]],
+        "obs": dict(zip(OBS_NAMES, obs.tolist())),
+    }).encode()
 
 
 def encode_sensors(t_s: float, imu: np.ndarray) -> bytes:
-    return json.dumps({"schema": SCHEMA, "t_s": t_s, "accel_frd_mps2": _list(imu[0:3]), "gyro_frd_rps": _list(imu[3:6]),
-                       "mag_frd_gauss": _list(imu[6:9]), "abs_pressure_hpa": float(imu[9]),
-                       "diff_pressure_hpa": float(imu[10]), "pressure_alt_m": float(imu[11]),
-                       "temperature_c": float(imu[12])}, separators=(",", ":")).encode()
+    v = imu.tolist()
+    return _DUMPS({"schema": SCHEMA, "t_s": t_s, "accel_frd_mps2": v[0:3], "gyro_frd_rps": v[3:6],
+                   "mag_frd_gauss": v[6:9], "abs_pressure_hpa": v[9], "diff_pressure_hpa": v[10],
+                   "pressure_alt_m": v[11], "temperature_c": v[12]}).encode()
 
 
 def encode_loads(truth: np.ndarray) -> bytes:
-    t = TRUTH
-    return json.dumps({"schema": SCHEMA, "t_s": float(truth[t["t_s"]]), "hook_load_N": float(truth[t["hook_load_N"]]),
-                       "tire_nose_N": float(truth[t["tire_nose_N"]]),
-                       "tire_main_left_N": float(truth[t["tire_main_left_N"]]),
-                       "tire_main_right_N": float(truth[t["tire_main_right_N"]]), "wire": int(truth[t["wire"]]),
-                       "engaged": bool(truth[t["engaged"]])}, separators=(",", ":")).encode()
+    t = truth.tolist()
+    return _DUMPS({"schema": SCHEMA, "t_s": t[_T["t_s"]], "hook_load_N": t[_T["hook_load_N"]],
+                   "tire_nose_N": t[_T["tire_nose_N"]], "tire_main_left_N": t[_T["tire_main_left_N"]],
+                   "tire_main_right_N": t[_T["tire_main_right_N"]], "wire": int(t[_T["wire"]]),
+                   "engaged": bool(t[_T["engaged"]])}).encode()
 
 
 def encode_json(obj: dict) -> bytes:
-    return json.dumps({"schema": SCHEMA, **obj}, separators=(",", ":")).encode()
+    return _DUMPS({"schema": SCHEMA, **obj}).encode()
 
 
 def decode_controls(payload: bytes, lo: np.ndarray, hi: np.ndarray) -> tuple[int, np.ndarray]:
