@@ -1,6 +1,6 @@
 """The HIL runtime end to end, with real processes on loopback: the external reference controller
-flies the default scenario to a trap over Zenoh and over the PX4 simulator link in lockstep, an
-ArduPilot-style client drives the JSON link, and the failsafes: stale controls, a controller killed
+flies the default scenario to a trap over Zenoh, over the PX4 simulator link and, as an
+ArduPilot-style client, over the JSON link, in lockstep; and the failsafes: stale controls, a controller killed
 mid-approach, garbage, truncated and non-finite messages on each link, SIGTERM, a non-finite state.
 
 Tolerance against the built-in controller's run (the law at 1 ms; the external one at the link's
@@ -94,6 +94,19 @@ def test_external_controller_over_the_px4_link_flies_to_a_trap_in_lockstep(tmp_p
     res = _result(sim)
     _matches_builtin(res, builtin)
     assert res["link_counters"]["heartbeats_received"] >= 1
+
+
+def test_an_ardupilot_style_client_flies_to_a_trap_in_lockstep(tmp_path, builtin):
+    """tools/reference_fc.py --link ardupilot: servo packets in the published format, the commands
+    quantised to whole microseconds of PWM."""
+    hil_file = _settings_file(tmp_path, ap_port=19003)
+    sim = _sim(["--link", "ardupilot", "--lockstep"], hil_file)
+    time.sleep(1.0)
+    subprocess.run([*FC, "--link", "ardupilot", "--port", "19003", "--hil-file", str(hil_file), "--max-s", "240"],
+                   cwd=ROOT, capture_output=True, timeout=300)
+    res = _result(sim)
+    _matches_builtin(res, builtin)
+    assert res["link_counters"]["controls"]["rejected"] == {}
 
 
 def _mav_client(port):

@@ -4,13 +4,16 @@ the trap over a link.
 
     python tools/reference_fc.py --link zenoh [--connect tcp/127.0.0.1:7447] [--vehicle f1]
     python tools/reference_fc.py --link px4 [--host 127.0.0.1 --port 4560]
+    python tools/reference_fc.py --link ardupilot [--host 127.0.0.1 --port 9002]
 
 Zenoh: subscribes to tailhook/<vehicle>/state, answers each state frame on .../controls with the
 law's commands (so lockstep advances at the link rate). PX4: the flight controller's side of the
 simulator protocol: connects to the simulator's TCP port, answers each HIL_SENSOR with
 HIL_ACTUATOR_CONTROLS (controls mapped back through hil.toml's [px4] mapping); the carrier-relative
 observation comes in DEBUG_FLOAT_ARRAY (name "thk_obs"), what a ship-relative navigation
-system would give it.
+system would give it. ArduPilot: an ArduPilot-style client of the JSON link: sends 16-channel servo
+packets (the commands mapped to PWM through hil.toml's [ardupilot] mapping), one per JSON state
+received, reading the observation from the state's `tailhook` field.
 """
 
 from __future__ import annotations
@@ -154,13 +157,53 @@ def run_px4(args, cfg, settings) -> int:
     return 0
 
 
+def run_ardupilot(args, cfg, settings) -> int:
+    import socket
+    import struct
+
+    ap = settings["ardupilot"]
+    period = settings["rates"]["link_divisor"] * cfg.scenario["approach"]["dt_s"]
+    law = Law(cfg, period)
+    maps = [ap[name] for name in ("elevator", "aileron", "rudder", "flap", "throttle")]
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.settimeout(0.2)
+    target = (args.host, args.port)
+    pwm, count, answered, last_t = [1500] * 16, 0, 0, -1.0
+    cmd = law.cmd
+    deadline = time.monotonic() + args.max_s
+    silent_since = None
+    while time.monotonic() < deadline:
+        for (ch, p_lo, p_hi, c_lo, c_hi), value in zip(maps, cmd[:N_CMD]):
+            pwm[int(ch) - 1] = int(round(p_lo + (value - c_lo) / (c_hi - c_lo) * (p_hi - p_lo)))
+        count += 1
+        sock.sendto(struct.pack("<HHI16H", 18458, int(round(1.0 / period)), count, *pwm), target)
+        try:
+            msg = json.loads(sock.recv(65536))
+        except (socket.timeout, ConnectionRefusedError):
+            count -= 1  # not answered: the same frame again
+            silent_since = silent_since or time.monotonic()
+            if answered and time.monotonic() - silent_since > 2.0:
+                break  # the simulator has ended
+            continue
+        silent_since = None
+        answered += 1
+        if msg["timestamp"] < last_t:
+            law = Law(cfg, period)
+        last_t = msg["timestamp"]
+        th = msg["tailhook"]
+        cmd = law.update(np.asarray(th["obs"], float)) if th["phase"] == "airborne" else law.cmd
+    print(json.dumps({"link": "ardupilot", "answered": answered}))
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--link", choices=("zenoh", "px4"), required=True)
+    p.add_argument("--link", choices=("zenoh", "px4", "ardupilot"), required=True)
     p.add_argument("--connect", default="tcp/127.0.0.1:7447", help="zenoh: the simulator's endpoint")
     p.add_argument("--vehicle", default=None, help="zenoh: the vehicle key (default: hil.toml's)")
-    p.add_argument("--host", default="127.0.0.1", help="px4: the simulator's address")
-    p.add_argument("--port", type=int, default=None, help="px4: the simulator's TCP port (default: hil.toml's)")
+    p.add_argument("--host", default="127.0.0.1", help="px4, ardupilot: the simulator's address")
+    p.add_argument("--port", type=int, default=None, help="px4, ardupilot: the simulator's TCP / UDP port "
+                   "(default: hil.toml's)")
     p.add_argument("--hil-file", default=None, help="HIL settings file (default: the shipped hil.toml)")
     p.add_argument("--max-s", type=float, default=600.0, help="give up after this many wall seconds")
     p.add_argument("--exit-on", nargs="*", default=["run ended"],
@@ -168,8 +211,9 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     cfg, settings = load_config(), load_hil_settings(args.hil_file)
     args.vehicle = args.vehicle or settings["vehicle"]
-    args.port = args.port or settings["px4"]["port"]
-    return run_zenoh(args, cfg, settings) if args.link == "zenoh" else run_px4(args, cfg, settings)
+    args.port = args.port or settings["ardupilot" if args.link == "ardupilot" else "px4"]["port"]
+    run = {"zenoh": run_zenoh, "px4": run_px4, "ardupilot": run_ardupilot}[args.link]
+    return run(args, cfg, settings)
 
 
 if __name__ == "__main__":

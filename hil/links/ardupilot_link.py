@@ -8,7 +8,8 @@ again is a duplicate (ignored). PWM is mapped to the commands through [ardupilot
 mapped channel outside its PWM range (widened by PWM_SLACK) rejects the packet.
 Out: one JSON object per datagram, framed by newlines, to the address of the last servo packet:
 timestamp [s], imu.gyro [rad/s], imu.accel_body [m/s^2, specific force], position [m NED],
-velocity [m/s NED], quaternion [w, x, y, z], airspeed [m/s]. In lockstep the loop waits for a new
+velocity [m/s NED], quaternion [w, x, y, z], airspeed [m/s], and `tailhook` {phase, obs} (ignored by
+ArduPilot; the observation a client needs to fly the approach). In lockstep the loop waits for a new
 servo packet at each link frame and answers it.
 """
 
@@ -138,7 +139,10 @@ class ArduPilotLink:
                "position": [float(v) for v in tr[t["north_m"]:t["north_m"] + 3]],
                "velocity": [float(v) for v in tr[t["vn_mps"]:t["vn_mps"] + 3]],
                "quaternion": [float(v) for v in tr[t["qw"]:t["qw"] + 4]],
-               "airspeed": float(tr[t["airspeed_mps"]])}
+               "airspeed": float(tr[t["airspeed_mps"]]),
+               # Not read by ArduPilot (its parser takes the fields it knows): the carrier-relative
+               # observation, for a client that flies the approach, and the run's phase.
+               "tailhook": {"phase": plant.phase, "obs": plant.obs.tolist()}}
         self.sock.sendto(("\n" + json.dumps(obj, separators=(",", ":")) + "\n").encode(), self.peer)
         self.fresh = False
 
