@@ -5,7 +5,7 @@ import shutil
 import pytest
 
 from hil.cli import main
-from hil.config import DATA_DIR, ConfigError, load_config
+from hil.config import DATA_DIR, ConfigError, load_config, load_hil_settings
 
 
 @pytest.fixture
@@ -93,3 +93,17 @@ def test_cli_rejects_bad_arguments(capsys):
         main(["fly", "--seed", "x"])
     assert exc.value.code == 2
     assert main(["fly", "--seeds", "0"]) == 2
+
+
+def test_hil_settings_are_validated_with_clear_errors(tmp_path):
+    assert load_hil_settings()["zenoh"]["listen"] == ["tcp/127.0.0.1:7447"]
+    base = (DATA_DIR / "hil.toml").read_text()
+    for old, new, message in (('vehicle = "f1"', 'vehicle = "f1/x"', "Zenoh key chunk"),
+                              ('signing_key_hex = ""', 'signing_key_hex = "abc"', "64 hex digits"),
+                              ('on_stale = "hold"', 'on_stale = "crash"', "failsafe.on_stale"),
+                              ("link_divisor = 4", "link_divisor = 0", "rates.link_divisor"),
+                              ('config_file = ""', 'config_file = "nope.json5"', "file not found")):
+        p = tmp_path / "hil.toml"
+        p.write_text(base.replace(old, new))
+        with pytest.raises(ConfigError, match=message):
+            load_hil_settings(p)
