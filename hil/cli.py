@@ -410,7 +410,7 @@ def cmd_hil(args) -> int:
 
     cfg = _load(args)
     opts = HilOptions(lockstep=args.lockstep, rate_hz=args.rate, duration_s=args.duration, priority=args.realtime_priority,
-                      cpu=args.cpu, dump_path=args.dump, quiet=args.json)
+                      cpu=args.cpu, dump_path=args.dump)
     say = lambda m: print(m, file=sys.stderr)  # noqa: E731
     out = run_session(cfg, _hil_settings(args), args.link, args.backend, args.rom, opts, say=say)
     _emit(args, out, _hil_text(out))

@@ -43,6 +43,8 @@ def _settings_file(tmp_path, zenoh_port=17447, px4_port=14560, ap_port=19002, ex
     for old, new in extra:
         assert old in text
         text = text.replace(old, new)
+    # A cold numba cache makes a process's start take minutes (CI's first run): wait for the controller.
+    text = text.replace("startup_timeout_s = 60.0", "startup_timeout_s = 600.0")
     p = tmp_path / "hil.toml"
     p.write_text(text)
     return p
@@ -142,7 +144,7 @@ def test_an_ardupilot_style_client_drives_the_json_link(tmp_path):
     pwm = [1500] * 16
     pwm[2], pwm[4] = 1620, 1300
     replies, n, t0 = [], 0, time.time()
-    while sim.poll() is None and time.time() - t0 < 120:
+    while sim.poll() is None and time.time() - t0 < 600:
         if n == 20:  # hostile and odd packets: none may stop the loop
             for junk in (b"", b"\x00", os.urandom(40), struct.pack("<HHI16H", MAGIC_16, 250, 1, *pwm)[:30],
                          struct.pack("<HHI16H", 999, 250, 1, *pwm), struct.pack("<HHI16H", MAGIC_16, 250, n, *pwm)):
@@ -187,7 +189,10 @@ def test_stale_controls_a_killed_controller_and_hostile_zenoh_messages(tmp_path)
     conf.insert_json5("scouting/multicast/enabled", "false")
     session = zenoh.open(conf)
     state = session.declare_subscriber("tailhook/f1/state", zenoh.handlers.FifoChannel(8))
-    state.recv()
+    deadline = time.time() + 600
+    while state.try_recv() is None:
+        assert sim.poll() is None and time.time() < deadline, "the simulator published no state"
+        time.sleep(0.05)
     time.sleep(2.0)
     fc.kill()
     nan = {"schema": SCHEMA, "frame": 1, "elevator_rad": float("nan"), "aileron_rad": 0.0, "rudder_rad": 0.0,
@@ -212,7 +217,7 @@ def test_garbage_and_non_finite_controls_on_the_px4_link(tmp_path):
     time.sleep(1.0)
     conn = _mav_client(14561)
     answered, t0 = 0, time.time()
-    while sim.poll() is None and time.time() - t0 < 60:
+    while sim.poll() is None and time.time() - t0 < 600:
         msg = conn.recv_match(type="HIL_SENSOR", blocking=True, timeout=0.5)
         if msg is None:
             continue
@@ -236,7 +241,9 @@ def test_sigterm_ends_the_run_cleanly_with_its_summary(tmp_path):
     fc = subprocess.Popen([*FC, "--link", "zenoh", "--connect", "tcp/127.0.0.1:17449", "--hil-file", str(hil_file)],
                           cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        time.sleep(8.0)
+        for line in sim.stderr:  # the loop runs (and its handlers are in place) once it reports events
+            if b"glide path captured" in line:
+                break
         sim.send_signal(signal.SIGTERM)
         res = _result(sim, timeout=60)
     finally:
@@ -324,7 +331,7 @@ def test_px4_signing_refuses_unsigned_controls(tmp_path):
     sim = _sim(["--link", "px4", "--lockstep", "--backend", "none", "--duration", "0.1"], hil_file)
     conn = _mav_client(14562)
     unsigned, stamps, t0 = 0, [], time.time()
-    while sim.poll() is None and time.time() - t0 < 60:
+    while sim.poll() is None and time.time() - t0 < 600:
         msg = conn.recv_match(type="HIL_SENSOR", blocking=True, timeout=0.5)
         if msg is None:
             continue
