@@ -21,7 +21,6 @@ from numba import njit
 from ..airframe.dynamics import airframe_wrench
 from ..airframe.rigid_body import QUAT, RATE, VEL
 from ..config import Config, ConfigError
-from ..control.interface import N_CMD
 from ..frames import dcm_to_quat
 from ..scenario.arrest import _rz, handover_from_approach
 from ..scenario.build import build_approach
@@ -43,7 +42,7 @@ _LOADS = TRUTH["hook_load_N"]
 AIRBORNE, TRAP, ENDED = "airborne", "trap", "ended"
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def airborne_truth(model, st, out):
     """TRUTH of the airborne simulation state st."""
     af, x, dcm = model.airframe, st.x, st.dcm
@@ -62,17 +61,39 @@ def airborne_truth(model, st, out):
 
 
 @njit(cache=True)
-def trap_frame(rom, ground, af, surfaces, wind, x, thrust, throttle, dt, k, sc, stop_speed, length_m):
-    """Trap frame k (time k dt after the threshold): the ROMs at the state, then the airframe's RK4
-    step. thrust: (1,) N, advanced in place. Returns rom_trap's outcome code or CONTINUE."""
+def _initial_truth(model, st, out):
+    airborne_truth(model, st, out)
+
+
+@njit(cache=True)
+def airborne_step(model, st, cmd, out):
+    """One airborne frame with the commands cmd, then its TRUTH into out (one compiled call: each
+    call from Python pays for unpacking the model and the state). Returns False if it blew up."""
+    for i in range(cmd.shape[0]):
+        st.cmd[i] = cmd[i]
+    finite = airborne_frame(model, st)
+    if finite:
+        airborne_truth(model, st, out)
+    return finite
+
+
+@njit(cache=True)
+def trap_step(rom, ground, af, surfaces, wind, x, thrust, throttle, dt, k, sc, stop_speed, length_m, t0, r_ln, origin,
+              ship_vel, diag_cols, out):
+    """Trap frame k (time k dt after the threshold at t0): the ROMs at the state, then the airframe's
+    RK4 step, then TRUTH into out. thrust: (1,) N, advanced in place. Returns rom_trap's outcome
+    code or CONTINUE."""
     t = k * dt
     code = trap_observe(rom, ground, x, t, sc, stop_speed, length_m)
     if code == CONTINUE:
         thrust[0] = trap_advance(af, ground, surfaces, wind, x, thrust[0], throttle, dt, t, sc)
+    t_since = (k + 1) * dt
+    trap_truth(af, ground, x, surfaces, wind, thrust[0], t0 + t_since, t_since, r_ln, origin, ship_vel, sc, diag_cols,
+               out)
     return code
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def trap_truth(af, ground, x, surfaces, wind, thrust, t_s, t_since, r_ln, origin, ship_vel, sc, diag_cols, out):
     """TRUTH of the trap's state x (landing-area frame) t_since [s] after the threshold."""
     r = sc.dcm
@@ -126,7 +147,7 @@ class HilPlant:
         self.truth = np.zeros(N_TRUTH)
         self.trim_cmd = self.sim.state.cmd.copy()
         self._captured = False
-        airborne_truth(self.sim.model, self.sim.state, self.truth)
+        _initial_truth(self.sim.model, self.sim.state, self.truth)
 
     @property
     def obs(self) -> np.ndarray:
@@ -150,10 +171,7 @@ class HilPlant:
 
     def _airborne(self, cmd: np.ndarray) -> None:
         m, st = self.sim.model, self.sim.state
-        st.cmd[:N_CMD] = cmd
-        finite = airborne_frame(m, st)
-        if finite:
-            airborne_truth(m, st, self.truth)
+        finite = airborne_step(m, st, cmd, self.truth)
         if not self._captured and st.phase[0] >= PHASE_DESCENT:
             self._captured = True
             self.events.append(PlantEvent(float(st.t[0]), "glide path captured"))
@@ -192,13 +210,11 @@ class HilPlant:
 
     def _trap(self) -> None:
         su = self.setup
-        code = trap_frame(self.rom.model, su.ground, su.airframe, su.surfaces, su.wind, su.x, self.thrust,
-                          su.throttle, self.dt, self.k, self.sc, self.stop_speed, self.length_m)
+        code = trap_step(self.rom.model, su.ground, su.airframe, su.surfaces, su.wind, su.x, self.thrust, su.throttle,
+                         self.dt, self.k, self.sc, self.stop_speed, self.length_m, self.t0, self.r_ln, self.origin,
+                         self.ship_vel, self.diag_cols, self.truth)
         was_engaged = not math.isnan(self.sc.events[0])
         self.k += 1
-        t_since = self.k * self.dt
-        trap_truth(su.airframe, su.ground, su.x, su.surfaces, su.wind, self.thrust[0], self.t0 + t_since, t_since,
-                   self.r_ln, self.origin, self.ship_vel, self.sc, self.diag_cols, self.truth)
         np.maximum(self.peaks, self.truth[_LOADS:_LOADS + 4], out=self.peaks)
         if was_engaged and not getattr(self, "_engaged_said", False):
             self._engaged_said = True
