@@ -100,7 +100,6 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
         gc.freeze()
         gc.disable()
         pacer.start()
-        wake = pacer.deadline(0)
         while k < n_max and stop.signal is None:
             if plant.phase == ENDED:
                 if not spares:
