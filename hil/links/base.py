@@ -25,6 +25,7 @@ class ControlInbox:
         self.last: tuple[np.ndarray, int] | None = None
         self.last_frame = -1
         self.accepted = 0
+        self.late = 0
         self.rejected: Counter = Counter()
         self.first_error: str | None = None
 
@@ -60,8 +61,8 @@ class ControlInbox:
             self._take(raw, stamp)
 
     def wait_for_frame(self, k: int, timeout_s: float):
-        """Lockstep: the controls answering frame k, waiting up to timeout_s; older answers are
-        skipped (counted late). None on timeout."""
+        """Lockstep: the controls answering frame k, waiting up to timeout_s; answers to earlier
+        frames (a frame sent again is answered again) are skipped and counted late. None on timeout."""
         deadline = time.monotonic() + timeout_s
         if self.last_frame == k:
             return self.last
@@ -78,10 +79,11 @@ class ControlInbox:
                 continue
             if frame == k:
                 return self.last
-            if frame < k:
-                self.rejected["late (answers an earlier frame)"] += 1
+            if frame < k:  # well formed but old: an answer to a frame sent again, or one that came too late
+                self.late += 1
             else:
                 self.rejected["answers a frame not yet sent"] += 1
 
     def counters(self) -> dict:
-        return {"accepted": self.accepted, "rejected": dict(self.rejected), "first_error": self.first_error}
+        return {"accepted": self.accepted, "late": self.late, "rejected": dict(self.rejected),
+                "first_error": self.first_error}
