@@ -112,14 +112,15 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
             else:
                 wake = time.monotonic_ns()
             deadline = pacer.deadline(k)
-            if k % sensor_div == 0:
+            imu_due = k % sensor_div == 0
+            if imu_due:
                 imu_sample(sm, plant.truth, rng, imu)
             gps_due = k % gps_div == 0
             if gps_due:
                 gps_sample(sm, plant.truth, rng, gps)
             link_due = k % link_div == 0
             waited_ns = 0
-            link.send(k, plant, imu if k % sensor_div == 0 else None, gps if gps_due else None, k % state_div == 0,
+            link.send(k, plant, imu if imu_due else None, gps if gps_due else None, k % state_div == 0,
                       link_due)
             if link_due:
                 timeout = sch["startup_timeout_s"] if k == 0 else sch["lockstep_timeout_s"]
@@ -129,7 +130,7 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
                 waited = RESEND_S
                 while wait and got is None and waited < timeout and stop.signal is None:
                     # Nothing yet (the controller is starting, or a message was lost): send the frame again.
-                    link.send(k, plant, imu if k % sensor_div == 0 else None, gps if gps_due else None, False, True)
+                    link.send(k, plant, imu if imu_due else None, gps if gps_due else None, False, True)
                     got = link.receive(k, True, min(RESEND_S, timeout - waited))
                     waited += RESEND_S
                 waited_ns = time.monotonic_ns() - t_wait

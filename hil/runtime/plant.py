@@ -200,6 +200,7 @@ class HilPlant:
         self.sc.events[0] = np.nan
         self.thrust = np.array([self.setup.thrust_N])
         self.k = 0
+        self._engaged_said = False
         self.peaks = np.zeros(4)  # hook load, nose, main left, main right tire [N]
         self.diag_cols = np.array([DIAG["hook_load_N"], DIAG["nose_tire_N"], DIAG["main_left_tire_N"],
                                    DIAG["main_right_tire_N"]], dtype=np.int64)
@@ -216,7 +217,7 @@ class HilPlant:
         was_engaged = not math.isnan(self.sc.events[0])
         self.k += 1
         np.maximum(self.peaks, self.truth[_LOADS:_LOADS + 4], out=self.peaks)
-        if was_engaged and not getattr(self, "_engaged_said", False):
+        if was_engaged and not self._engaged_said:
             self._engaged_said = True
             self.events.append(PlantEvent(self.t0 + self.sc.events[0], "engaged",
                                           f"wire {int(su.ground.wire[0]) + 1} at {self.sc.events[2]:.1f} m/s"))
