@@ -256,6 +256,7 @@ class _BlowUpLink:
     """An in-process link that holds trim-like controls and, at t = 0.5 s, corrupts the airframe's
     velocity (what a physics blow-up looks like to the loop)."""
     name = "test"
+    sensor_phase = 0
 
     def send(self, k, plant, imu, gps, state_due, link_due):
         if plant.t_s >= 0.5:
@@ -319,7 +320,7 @@ def test_controls_out_of_range_or_of_another_schema_are_refused():
                       (dict(ok, frame=-1), "frame"), (dict(ok, flap_rad="0.1"), "number"), ([1, 2], "object")):
         with pytest.raises(PayloadError, match=what):
             decode_controls(json.dumps(bad).encode(), LO, HI)
-    with pytest.raises(PayloadError, match="not finite"):
+    with pytest.raises(PayloadError, match="must be finite"):
         decode_controls(json.dumps(ok).replace("0.5", "NaN").encode(), LO, HI)
 
 

@@ -15,15 +15,16 @@ servo packet at each link frame and answers it.
 
 from __future__ import annotations
 
-import json
 import socket
 import struct
 import time
 from collections import Counter
 
 import numpy as np
+import orjson
 
 from ..runtime.plant import TRUTH
+from .base import poll_until
 
 MAGIC_16, MAGIC_32 = 18458, 29569
 FORMATS = {MAGIC_16: struct.Struct("<HHI16H"), MAGIC_32: struct.Struct("<HHI32H")}
@@ -51,6 +52,7 @@ def decode_servo(data: bytes) -> tuple[int, int, np.ndarray]:
 
 class ArduPilotLink:
     name = "ardupilot"
+    sensor_phase = 0  # the JSON answer carries the IMU: sampled on the link frame
 
     def __init__(self, settings: dict, cmd_lo: np.ndarray, cmd_hi: np.ndarray):
         ap = settings["ardupilot"]
@@ -108,25 +110,16 @@ class ArduPilotLink:
                 return
             self._take(data, addr)
 
+    def _answer(self):
+        """The newest controls once a new servo packet has come (else None)."""
+        self._drain()
+        return self.last if self.fresh else None
+
     def receive(self, k: int, lockstep: bool, timeout_s: float):
         if not lockstep:
             self._drain()
             return self.last
-        deadline = time.monotonic() + timeout_s
-        self._drain()
-        while not self.fresh:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                return None
-            self.sock.settimeout(min(left, 0.05))
-            try:
-                data, addr = self.sock.recvfrom(2048)
-                self._take(data, addr)
-            except (TimeoutError, socket.timeout):
-                pass
-            finally:
-                self.sock.setblocking(False)
-        return self.last
+        return poll_until(self._answer, timeout_s)
 
     def send(self, k: int, plant, imu, gps, state_due: bool, link_due: bool) -> None:
         if not link_due or self.peer is None or not self.fresh:
@@ -143,7 +136,7 @@ class ArduPilotLink:
                # Not read by ArduPilot (its parser takes the fields it knows): the carrier-relative
                # observation, for a client that flies the approach, and the run's phase.
                "tailhook": {"phase": plant.phase, "obs": plant.obs.tolist()}}
-        self.sock.sendto(("\n" + json.dumps(obj, separators=(",", ":")) + "\n").encode(), self.peer)
+        self.sock.sendto(b"\n" + orjson.dumps(obj) + b"\n", self.peer)
         self.fresh = False
 
     def timing(self, report: dict) -> None:

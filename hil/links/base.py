@@ -1,42 +1,52 @@
-"""What every link shares: the inbox that takes controls from a link's receiving thread, checks
-them in the loop's thread and counts what it rejects."""
+"""What every link shares: the inbox that takes controls from a link's receive buffer, checks them
+in the loop's thread and counts what it rejects."""
 
 from __future__ import annotations
 
-import queue
+import os
 import time
 from collections import Counter
+from typing import Callable
 
 import numpy as np
 
 from .payloads import PayloadError, decode_controls
 
-INBOX_CAPACITY = 256  # messages waiting; more are dropped and counted (a flood cannot grow memory)
+INBOX_CAPACITY = 256  # messages a link buffers between drains: a flood cannot grow memory
+# Lockstep waits by yielding the CPU between looks at the buffer, not by sleeping: on a virtual
+# machine a sleeping vCPU halts and wakes up late (lockstep real-time factor 2.75 sleeping 50 us,
+# 6.74 yielding, with the external controller over Zenoh on the 2-core machine).
+_yield = getattr(os, "sched_yield", lambda: time.sleep(0))
+
+
+def poll_until(look: Callable[[], object], timeout_s: float):
+    """The first result of look() that is not None (look takes what has come, without blocking),
+    yielding the CPU between looks; None if timeout_s passes first."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        got = look()
+        if got is not None or time.monotonic() >= deadline:
+            return got
+        _yield()
 
 
 class ControlInbox:
-    """Controls messages in, valid (frame, commands, wall ns) out. `push` may be called from any
-    thread; the rest from the loop's."""
+    """Controls messages in, valid (frame, commands, wall ns) out, all in the loop's thread.
+    `poll()` returns the next buffered message (bytes) or None: a link's receive buffer that keeps
+    the newest INBOX_CAPACITY messages, filled without the loop's interpreter lock (a receiving
+    thread that took the lock could hold the loop up for milliseconds). A message's wall time is
+    when the loop took it."""
 
-    def __init__(self, cmd_lo: np.ndarray, cmd_hi: np.ndarray, decode=None):
+    def __init__(self, cmd_lo: np.ndarray, cmd_hi: np.ndarray, poll: Callable[[], bytes | None], decode=None):
         self.lo, self.hi = np.asarray(cmd_lo, float), np.asarray(cmd_hi, float)
         self.decode = decode or (lambda raw: decode_controls(raw, self.lo, self.hi))
-        self._q: queue.Queue = queue.Queue(maxsize=INBOX_CAPACITY)
+        self.poll = poll
         self.last: tuple[np.ndarray, int] | None = None
         self.last_frame = -1
         self.accepted = 0
         self.late = 0
         self.rejected: Counter = Counter()
         self.first_error: str | None = None
-
-    def push(self, raw: bytes) -> None:
-        try:
-            self._q.put_nowait((raw, time.monotonic_ns()))
-        except queue.Full:
-            self.rejected["inbox full"] += 1
-
-    def callback_zenoh(self, sample) -> None:
-        self.push(sample.payload.to_bytes())
 
     def _take(self, raw: bytes, stamp: int):
         try:
@@ -51,38 +61,39 @@ class ControlInbox:
         self.last, self.last_frame = (cmd, stamp), frame
         return frame
 
+    def _drain(self, want: int = -1):
+        """Take every buffered message; returns the commands answering frame `want` if one came."""
+        found = None
+        taken = 0
+        while True:
+            raw = self.poll()
+            if raw is None:
+                break
+            taken += 1
+            frame = self._take(raw, time.monotonic_ns())
+            if frame is None or want < 0:
+                continue
+            if frame == want:
+                found = self.last
+            elif frame < want:  # well formed but old: an answer to a frame sent again, or one that came too late
+                self.late += 1
+            else:
+                self.rejected["answers a frame not yet sent"] += 1
+        if taken >= INBOX_CAPACITY:  # the buffer was full: older messages may have been dropped
+            self.rejected["inbox full"] += 1
+        return found
+
     def latest(self):
         """Drain what came; the newest valid (commands, wall ns), or None if none ever came."""
-        while True:
-            try:
-                raw, stamp = self._q.get_nowait()
-            except queue.Empty:
-                return self.last
-            self._take(raw, stamp)
+        self._drain()
+        return self.last
 
     def wait_for_frame(self, k: int, timeout_s: float):
         """Lockstep: the controls answering frame k, waiting up to timeout_s; answers to earlier
         frames (a frame sent again is answered again) are skipped and counted late. None on timeout."""
-        deadline = time.monotonic() + timeout_s
         if self.last_frame == k:
             return self.last
-        while True:
-            left = deadline - time.monotonic()
-            if left <= 0.0:
-                return None
-            try:
-                raw, stamp = self._q.get(timeout=left)
-            except queue.Empty:
-                return None
-            frame = self._take(raw, stamp)
-            if frame is None:
-                continue
-            if frame == k:
-                return self.last
-            if frame < k:  # well formed but old: an answer to a frame sent again, or one that came too late
-                self.late += 1
-            else:
-                self.rejected["answers a frame not yet sent"] += 1
+        return poll_until(lambda: self._drain(k), timeout_s)
 
     def counters(self) -> dict:
         return {"accepted": self.accepted, "late": self.late, "rejected": dict(self.rejected),

@@ -10,10 +10,10 @@ Accepted on `controls` and `pilot`: {"schema", "frame", "elevator_rad", "aileron
 
 from __future__ import annotations
 
-import json
 import math
 
 import numpy as np
+import orjson
 
 from ..control.interface import N_CMD
 from ..runtime.plant import TRUTH
@@ -32,7 +32,10 @@ class PayloadError(ValueError):
 
 
 _T = TRUTH
-_DUMPS = json.JSONEncoder(separators=(",", ":")).encode
+# orjson: compact JSON, shortest round-trip floats (as json's), a non-finite number as null; about
+# 6x faster than json on the loop's payloads (26 -> 4 us for the state), and it parses only strict
+# JSON (no NaN or Infinity literals).
+_DUMPS = orjson.dumps
 
 
 def encode_state(frame: int, phase: str, truth: np.ndarray, obs: np.ndarray) -> bytes:
@@ -43,14 +46,14 @@ def encode_state(frame: int, phase: str, truth: np.ndarray, obs: np.ndarray) -> 
         "quaternion_wxyz": t[_T["qw"]:_T["qw"] + 4], "rates_frd_rps": t[_T["p_rps"]:_T["p_rps"] + 3],
         "airspeed_mps": t[_T["airspeed_mps"]], "alpha_rad": t[_T["alpha_rad"]], "beta_rad": t[_T["beta_rad"]],
         "obs": dict(zip(OBS_NAMES, obs.tolist())),
-    }).encode()
+    })
 
 
 def encode_sensors(t_s: float, imu: np.ndarray) -> bytes:
     v = imu.tolist()
     return _DUMPS({"schema": SCHEMA, "t_s": t_s, "accel_frd_mps2": v[0:3], "gyro_frd_rps": v[3:6],
                    "mag_frd_gauss": v[6:9], "abs_pressure_hpa": v[9], "diff_pressure_hpa": v[10],
-                   "pressure_alt_m": v[11], "temperature_c": v[12]}).encode()
+                   "pressure_alt_m": v[11], "temperature_c": v[12]})
 
 
 def encode_loads(truth: np.ndarray) -> bytes:
@@ -58,11 +61,11 @@ def encode_loads(truth: np.ndarray) -> bytes:
     return _DUMPS({"schema": SCHEMA, "t_s": t[_T["t_s"]], "hook_load_N": t[_T["hook_load_N"]],
                    "tire_nose_N": t[_T["tire_nose_N"]], "tire_main_left_N": t[_T["tire_main_left_N"]],
                    "tire_main_right_N": t[_T["tire_main_right_N"]], "wire": int(t[_T["wire"]]),
-                   "engaged": bool(t[_T["engaged"]])}).encode()
+                   "engaged": bool(t[_T["engaged"]])})
 
 
 def encode_json(obj: dict) -> bytes:
-    return _DUMPS({"schema": SCHEMA, **obj}).encode()
+    return _DUMPS({"schema": SCHEMA, **obj})
 
 
 def decode_controls(payload: bytes, lo: np.ndarray, hi: np.ndarray) -> tuple[int, np.ndarray]:
@@ -71,9 +74,11 @@ def decode_controls(payload: bytes, lo: np.ndarray, hi: np.ndarray) -> tuple[int
     if len(payload) > MAX_CONTROL_BYTES:
         raise PayloadError(f"controls: {len(payload)} bytes; at most {MAX_CONTROL_BYTES}")
     try:
-        msg = json.loads(payload)
-    except (ValueError, UnicodeDecodeError) as exc:
-        raise PayloadError(f"controls: not JSON ({exc})") from None
+        msg = orjson.loads(payload)
+    except orjson.JSONDecodeError as exc:
+        hint = "; NaN and Infinity are not JSON: the controls must be finite" if (
+            b"NaN" in payload or b"Infinity" in payload) else ""
+        raise PayloadError(f"controls: not JSON ({exc}){hint}") from None
     if not isinstance(msg, dict):
         raise PayloadError("controls: expected a JSON object")
     if msg.get("schema") != SCHEMA:

@@ -21,6 +21,7 @@ from collections import Counter
 import numpy as np
 
 from ..runtime.plant import TRUTH
+from .base import poll_until
 
 MAG_BARO_EVERY = 5          # HIL_SENSOR samples per magnetometer / barometer update (50 Hz at 250 Hz)
 FIELDS_IMU = 0x3F           # x/y/z acc, x/y/z gyro
@@ -36,6 +37,7 @@ def time_usec(t_s: float) -> int:
 
 class Px4Link:
     name = "px4"
+    sensor_phase = 0  # HIL_SENSOR goes with the link frame: PX4's lockstep answers it
 
     def __init__(self, settings: dict, cmd_lo: np.ndarray, cmd_hi: np.ndarray):
         os.environ["MAVLINK20"] = "1"
@@ -130,23 +132,22 @@ class Px4Link:
         self.accepted += 1
         self.last, self.last_usec = (cmd, time.monotonic_ns()), int(msg.time_usec)
 
-    def _drain(self, timeout_s: float) -> None:
-        msg = self.conn.recv_match(blocking=timeout_s > 0, timeout=timeout_s if timeout_s > 0 else None)
+    def _drain(self) -> None:
+        msg = self.conn.recv_match(blocking=False)
         while msg is not None:
             self._take(msg)
             msg = self.conn.recv_match(blocking=False)
 
+    def _answer(self):
+        """The controls answering the last HIL_SENSOR, once they have come (else None)."""
+        self._drain()
+        return self.last if self.last_usec == self.last_sensor_usec else None
+
     def receive(self, k: int, lockstep: bool, timeout_s: float):
         if not lockstep:
-            self._drain(0.0)
+            self._drain()
             return self.last
-        deadline = time.monotonic() + timeout_s
-        while self.last_usec != self.last_sensor_usec:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                return None
-            self._drain(min(left, 0.05))
-        return self.last
+        return poll_until(self._answer, timeout_s)
 
     def timing(self, report: dict) -> None:
         pass

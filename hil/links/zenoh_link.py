@@ -3,8 +3,9 @@ and pilot input in (payloads: hil/links/payloads.py).
 
 Defaults (hil.toml [zenoh]): peer mode, listening on tcp/127.0.0.1:7447, multicast scouting off,
 so nothing leaves the machine unless asked. A Zenoh configuration file, when given, is used as is.
-Received samples go from Zenoh's thread into a bounded queue (the callback only enqueues); the
-loop drains it. In lockstep the loop waits for the controls that answer the state frame it sent.
+Received samples wait in Zenoh's own ring buffers (no Python callback: Zenoh's threads never take the
+interpreter lock from the loop); the loop drains them. In lockstep the loop waits for the controls
+that answer the state frame it sent.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .base import ControlInbox
+from .base import INBOX_CAPACITY, ControlInbox
 from .payloads import encode_json, encode_loads, encode_sensors, encode_state
 
 
@@ -36,6 +37,14 @@ def zenoh_config(settings: dict, base_dir: Path | None = None):
     return conf
 
 
+def _poller(sub):
+    """The next buffered sample's payload of subscriber `sub`, or None."""
+    def poll():
+        sample = sub.try_recv()
+        return None if sample is None else sample.payload.to_bytes()
+    return poll
+
+
 class ZenohLink:
     """The simulator's side of the Zenoh link."""
     name = "zenoh"
@@ -45,6 +54,9 @@ class ZenohLink:
 
         self._zenoh = zenoh
         self.prefix = f"tailhook/{settings['vehicle']}"
+        # Sensors and loads are sampled and published half a link period after the state, so that
+        # no frame carries every publication (each put costs 50-300 us of the loop's frame).
+        self.sensor_phase = settings["rates"]["link_divisor"] // 2
         self.max_age_ns = int(settings["failsafe"]["controls_max_age_s"] * 1e9)
         self.session = zenoh.open(zenoh_config(settings, base_dir))
         json_enc = zenoh.Encoding.APPLICATION_JSON
@@ -53,10 +65,9 @@ class ZenohLink:
         self.pub_state, self.pub_sensors = pub("state", **fast), pub("sensors", **fast)
         self.pub_loads, self.pub_timing = pub("loads", **fast), pub("timing")
         self.pub_events = pub("events", congestion_control=zenoh.CongestionControl.BLOCK, reliability=zenoh.Reliability.RELIABLE)
-        self.controls = ControlInbox(cmd_lo, cmd_hi)
-        self.pilot = ControlInbox(cmd_lo, cmd_hi)
-        self._subs = [self.session.declare_subscriber(f"{self.prefix}/controls", self.controls.callback_zenoh),
-                      self.session.declare_subscriber(f"{self.prefix}/pilot", self.pilot.callback_zenoh)]
+        self._subs = [self.session.declare_subscriber(f"{self.prefix}/{name}", zenoh.handlers.RingChannel(INBOX_CAPACITY))
+                      for name in ("controls", "pilot")]
+        self.controls, self.pilot = (ControlInbox(cmd_lo, cmd_hi, _poller(sub)) for sub in self._subs)
 
     def send(self, k: int, plant, imu, gps, state_due: bool, link_due: bool) -> None:
         if link_due:

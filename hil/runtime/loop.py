@@ -1,8 +1,8 @@
 """The HIL loop: the plant at a fixed rate against the wall clock (or in lockstep with the flight
 controller), sensors and link exchanges at divisors of the physics rate, failsafes.
 
-Per physics frame k: sensors due are sampled, the link sends what is due, on link frames the
-controls are read (in lockstep: awaited for this frame), the failsafe judges their age, the plant
+Per physics frame k: sensors due are sampled (at the link's sensor_phase, in frames after the
+link frames), the link sends what is due, on link frames the controls are read (in lockstep: awaited for this frame), the failsafe judges their age, the plant
 steps, and the loop waits for the next deadline. Stale controls (older than controls_max_age_s)
 are held or replaced by trim, as configured, with an event and a count; a non-finite plant state
 ends the run with an error and a dump of the last frames; SIGINT and SIGTERM end it cleanly.
@@ -112,15 +112,16 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
             else:
                 wake = time.monotonic_ns()
             deadline = pacer.deadline(k)
-            imu_due = k % sensor_div == 0
+            j = k - link.sensor_phase
+            imu_due = j % sensor_div == 0
             if imu_due:
                 imu_sample(sm, plant.truth, rng, imu)
-            gps_due = k % gps_div == 0
+            gps_due = j % gps_div == 0
             if gps_due:
                 gps_sample(sm, plant.truth, rng, gps)
             link_due = k % link_div == 0
             waited_ns = 0
-            link.send(k, plant, imu if imu_due else None, gps if gps_due else None, k % state_div == 0,
+            link.send(k, plant, imu if imu_due else None, gps if gps_due else None, j % state_div == 0,
                       link_due)
             if link_due:
                 timeout = sch["startup_timeout_s"] if k == 0 else sch["lockstep_timeout_s"]
