@@ -428,7 +428,10 @@ def _bench_hil(args) -> int:
         f"max {out['lateness_us_max']:.1f} us; compute p50 {out['compute_us_p50']:.1f} us, p99 {out['compute_us_p99']:.1f} us; "
         f"overruns {out['overruns']} ({100 * out['overrun_fraction']:.3f} %); drift {out['drift_ms']:.2f} ms\n"
         f"  lockstep with the same controller: real-time factor {out['lockstep_realtime_factor']:.2f} "
-        f"({out['lockstep_outcome']})"))
+        f"({out['lockstep_outcome']})\n"
+        + "\n".join(f"  empty frames, spinning the last {e['spin_us']:g} us of each wait: lateness p99 "
+                    f"{e['lateness_us_p99']:.1f} us, max {e['lateness_us_max']:.0f} us, overruns "
+                    f"{100 * e['overrun_fraction']:.3f} %" for e in out["empty_loop"])))
     return 0
 
 

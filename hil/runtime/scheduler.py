@@ -71,6 +71,22 @@ class Pacer:
         return now
 
 
+def empty_loop(period_s: float, spin_us: float, seconds: float) -> dict:
+    """The pacer alone, no work in the frames: the platform's own wake-up lateness and overruns
+    for a wait style (the floor under the loop's figures)."""
+    pacer = Pacer(period_s, spin_us)
+    n = int(round(seconds / period_s))
+    timer = FrameTimer(n)
+    pacer.start()
+    for k in range(1, n + 1):
+        wake = pacer.wait(k)
+        late = wake - pacer.deadline(k)
+        timer.record(0, late, late > pacer.period_ns)
+    rep = timer.report()
+    return {"spin_us": spin_us, "lateness_us_p99": rep["lateness_us_p99"], "lateness_us_max": rep["lateness_us_max"],
+            "overrun_fraction": timer.overruns / n}
+
+
 def apply_process_settings(priority: int | None, cpu: int | None) -> list[str]:
     """SCHED_FIFO at `priority` and pinning to `cpu`, where asked; returns the messages to show."""
     said = []

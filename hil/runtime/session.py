@@ -9,8 +9,10 @@ import numpy as np
 from ..airframe.model import build_airframe
 from ..config import Config, ConfigError
 from .loop import HilOptions, run_hil
+from .scheduler import empty_loop
 
 LINKS = ("zenoh", "px4", "ardupilot")
+EMPTY_LOOP_S = 10.0
 
 
 def command_limits(cfg: Config) -> tuple[np.ndarray, np.ndarray]:
@@ -69,8 +71,12 @@ def bench_hil(cfg: Config, settings: dict, seconds: float, rom_path: str | None 
               settings_path: str | None = None, say=print) -> dict:
     """The loop at its rate for `seconds` with the ROM backend, the Zenoh link and the external
     reference controller (a separate process) flying the scenario again and again; then one
-    lockstep run of the scenario with the same controller, for its real-time factor."""
+    lockstep run of the scenario with the same controller, for its real-time factor. Beside them,
+    the platform's floor: the pacer with empty frames for EMPTY_LOOP_S, sleeping until 200 us
+    before each deadline and with the configured wait."""
     out = {"benchmark": "hil", "seconds": seconds}
+    period = cfg.scenario["approach"]["dt_s"]
+    out["empty_loop"] = [empty_loop(period, spin, EMPTY_LOOP_S) for spin in (200.0, settings["scheduler"]["spin_us"])]
     for lockstep in (False, True):
         fc = _reference_fc("zenoh", settings_path)
         try:
