@@ -113,7 +113,7 @@ def _pendant_stations(gear: dict, y_fine: float) -> np.ndarray:
     return ys
 
 
-def _damper_table(d: dict, ea_over_l: float):
+def damper_table(d: dict, ea_over_l: float):
     """Elongation -> force of a preloaded yielding damper in a cable: stiff to the preload, then its
     soft stiffness over the stroke, then stiff again at the stop; slack below zero."""
     x_pre = d["preload_N"] / ea_over_l
@@ -166,14 +166,14 @@ def add_arresting_gear(b: ModelBuilder, gear: dict, x_wire_m: float, y_fine_m: f
         # Deck-sheave damper right below the sheave, in place of the first bar's first half metre.
         b.nodes[line[1]] = b.nodes[line[0]] + np.array([0.5, 0.0, 0.0])
         sd = gear["sheave_damper"]
-        x_t, f_t = _damper_table(sd, ea_l)
+        x_t, f_t = damper_table(sd, ea_l)
         b.add_spring(line[0], line[1], x_t, f_t, damping=sd["damping_N_s2_m2"], exponent=2.0,
                      shortening_ratio=sd["return_ratio"])
         for k in range(1, pc["segments"]):
             b.add_bar(line[k], line[k + 1], pc["axial_stiffness_N"], pc["linear_density_kg_m"],
                       damping=pc["axial_damping_N_s"], tension_only=True)
         ad = gear["anchor_damper"]
-        x_t, f_t = _damper_table(ad, ea_l)
+        x_t, f_t = damper_table(ad, ea_l)
         b.nodes[line[-1]] = b.nodes[line[-2]] + np.array([0.5, 0.0, 0.0])
         b.add_spring(line[-2], line[-1], x_t, f_t, damping=ad["damping_N_s2_m2"], exponent=2.0,
                      shortening_ratio=ad["return_ratio"])
@@ -182,17 +182,25 @@ def add_arresting_gear(b: ModelBuilder, gear: dict, x_wire_m: float, y_fine_m: f
                   damping=pc["axial_damping_N_s"], tension_only=True)
     # Engine: crosshead against its anchor ahead on the line; elongation = payout. At battery (zero
     # payout) the crosshead rests on its stop, so the accumulator's force builds over BREAKAWAY_M.
+    grid, force, c = engine_table(gear)
+    c0 = float(c.max())
+    anchor = np.array([crosshead_x + 10.0, 0.0, BELOW_DECK_M])
+    engine = b.add_spring(crosshead, None, grid, force, damping=c0, exponent=2.0, anchor=anchor,
+                          damping_shape=c / c0)
+    return ArrestingGearParts(nodes, pendant_bars, fine, crosshead, tuple(cables), engine, x_wire_m)
+
+
+def engine_table(gear: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The engine on the crosshead over payout per cable p [m]: F = force(p) + c(p) (dp/dt)^2, as
+    tables (p, force [N], c [N s^2/m^2]); at battery (p <= 0) it rests on its stop."""
+    e = gear["engine"]
     grid = np.concatenate([[-1.0, 0.0], BREAKAWAY_M + np.linspace(0.0, 1.0, 80) ** 2 * _design_payout(gear) * 1.2])
     force = accumulator_force(gear, np.maximum(grid, 0.0))
     force[:2] = (-1.0e7, 0.0)
     area_v = valve_area(gear, np.maximum(grid, BREAKAWAY_M))
     c = e["fluid_density_kg_m3"] * e["ram_area_m2"] ** 3 / (2.0 * e["discharge_coefficient"] ** 2
                                                            * e["reeving_ratio"] ** 3 * area_v ** 2)
-    c0 = float(c.max())
-    anchor = np.array([crosshead_x + 10.0, 0.0, BELOW_DECK_M])
-    engine = b.add_spring(crosshead, None, grid, force, damping=c0, exponent=2.0, anchor=anchor,
-                          damping_shape=c / c0)
-    return ArrestingGearParts(nodes, pendant_bars, fine, crosshead, tuple(cables), engine, x_wire_m)
+    return grid, force, c
 
 
 def _design_payout(gear: dict) -> float:

@@ -1,0 +1,200 @@
+"""A lumped reduction of the full-order arresting gear (fullorder/components/arresting_gear.py):
+the same engine, dampers and cables, each purchase cable as three masses, driven by the hook
+throat's path; no fitted parameter.
+
+Per side s (port, starboard), along the cable from the throat to the engine:
+  throat -[pendant side and sheave cable, tension-only spring k1, dashpot c1]- A0
+         -[sheave damper]- A1 -[purchase cable below deck, k3, c3]- C -[anchor damper]- crosshead,
+the crosshead shared by both sides (its coordinate the payout per cable, as in the full-order model),
+against the engine F = F_acc(p) + c(p) (dp/dt)^2 (engine_table) and its battery stop at p = 0.
+The pendant does not slide through the throat (the full-order snapshots: 55 kN on one side against
+378 kN on the other in an off-centre trap), so each side pays out its own geometric length: the
+distance from the throat to its deck sheave less that distance when the throat crossed the wire
+line. The dampers are the full-order tables (damper_table) with quadratic damping, slower while they
+return. Explicit symplectic Euler at SUBSTEP_S; the tensions reported are their means over the frame
+(a tension-only contact resolved at the substep makes the last substep's value a biased sample).
+
+Frame: the landing-area frame (x along the landing axis, y to starboard, z down).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from fullorder.components.arresting_gear import damper_table, engine_table
+
+SUBSTEP_S = 1.0e-4
+
+
+class LumpedArrestingGear(NamedTuple):
+    """Frozen: one wire's lumped arresting gear."""
+    wire_x_m: float
+    sheaves: np.ndarray        # (2, 3) port, starboard deck sheaves [m]
+    half_span_m: float         # l0
+    k1: float                  # N/m, pendant side with the sheave cable
+    c1: float                  # N s/m
+    k3: float                  # N/m, purchase cable below deck
+    c3: float
+    mass: np.ndarray           # (3,) kg, A0, A1, C (each side)
+    crosshead_kg: float
+    damper_x: np.ndarray       # (2, 4) m: sheave, anchor damper tables from zero elongation
+    damper_f: np.ndarray       # (2, 4) N
+    damper_c: np.ndarray       # (2,) N s^2/m^2
+    damper_return: np.ndarray  # (2,) damping multiplier while returning
+    stop_stiffness: float      # N/m beyond a damper's stroke
+    engine_p: np.ndarray       # (n,) m payout
+    engine_f: np.ndarray       # (n,) N
+    engine_c: np.ndarray       # (n,) N s^2/m^2
+    substep_s: float
+
+
+class LumpedArrestState(NamedTuple):
+    """Mutable, preallocated."""
+    u: np.ndarray          # (2, 3) m: A0, A1, C displacement toward the deck, per side
+    v: np.ndarray          # (2, 3) m/s
+    crosshead: np.ndarray  # (2,) payout [m], rate [m/s]
+    rest: np.ndarray       # (2,) m: each side's throat-sheave length at engagement; nan before
+    tension: np.ndarray    # (2,) N: each side's pendant tension at the throat, mean over the last step
+    engine_N: np.ndarray   # (1,) N: the engine's force on the crosshead
+    work: np.ndarray       # (2, 5) per side: payout [m], its rate [m/s], unit vector to the sheave
+
+
+def lumped_arresting_gear(gear: dict, wire_x_m: float, substep_s: float = SUBSTEP_S) -> LumpedArrestingGear:
+    """The lumped gear of the wire at wire_x_m [m] from an arresting_gear.toml configuration."""
+    p, pc, e = gear["pendant"], gear["purchase_cable"], gear["engine"]
+    l0, z = 0.5 * p["sheave_span_m"], -p["height_m"]
+    seg = pc["below_deck_length_m"] / pc["segments"]
+    below = pc["below_deck_length_m"] - seg            # the purchase line between the two dampers
+    rho = pc["linear_density_kg_m"]
+    side = l0 - p["terminal_gap_m"]                    # pendant from the centreline to a terminal
+    k1 = 1.0 / (side / p["axial_stiffness_N"] + p["terminal_gap_m"] / pc["axial_stiffness_N"])
+    ea_l = pc["axial_stiffness_N"] / seg
+    xs, fs, cs, rs = [], [], [], []
+    for d in (gear["sheave_damper"], gear["anchor_damper"]):
+        x_t, f_t = damper_table(d, ea_l)
+        xs.append(x_t[1:])
+        fs.append(f_t[1:])
+        cs.append(d["damping_N_s2_m2"])
+        rs.append(d["return_ratio"])
+    grid, force, c = engine_table(gear)
+    mass = np.array([0.25 * seg * rho + 0.5 * p["terminal_mass_kg"], 0.5 * (seg + below) * rho,
+                     0.5 * (seg + below) * rho])
+    return LumpedArrestingGear(
+        float(wire_x_m), np.array([[wire_x_m, -l0, z], [wire_x_m, l0, z]], float), l0, k1,
+        p["axial_damping_N_s"] / side, pc["axial_stiffness_N"] / below, pc["axial_damping_N_s"] / below, mass,
+        e["effective_mass_kg"] + 0.5 * 1.5 * rho * 1.5 * 2.0, np.array(xs, float), np.array(fs, float),
+        np.array(cs, float), np.array(rs, float), ea_l, grid[1:].copy(), force[1:].copy(), c[1:].copy(),
+        float(substep_s))
+
+
+def new_lumped_state() -> LumpedArrestState:
+    return LumpedArrestState(np.zeros((2, 3)), np.zeros((2, 3)), np.zeros(2), np.full(2, np.nan), np.zeros(2),
+                             np.zeros(1), np.zeros((2, 5)))
+
+
+@njit(cache=True)
+def _damper(m, k, e, rate):
+    """Force [N] of damper k (0 sheave, 1 anchor) at elongation e [m] and its rate [m/s]."""
+    if e <= 0.0:
+        return 0.0
+    x, f = m.damper_x[k], m.damper_f[k]
+    if e >= x[3]:
+        fs = f[3] + (e - x[3]) * m.stop_stiffness
+    else:
+        i = 0
+        while e > x[i + 1]:
+            i += 1
+        fs = f[i] + (f[i + 1] - f[i]) * (e - x[i]) / (x[i + 1] - x[i])
+    c = m.damper_c[k] * (m.damper_return[k] if rate < 0.0 else 1.0)
+    return max(0.0, fs + c * rate * abs(rate))
+
+
+@njit(cache=True)
+def _engine(m, p, rate):
+    """The engine's force [N] on the crosshead at payout p [m] and its rate."""
+    if p <= 0.0:
+        return 0.0
+    xs = m.engine_p
+    n = xs.shape[0]
+    if p >= xs[n - 1]:
+        i, w = n - 2, 1.0
+    else:
+        lo, hi = 0, n - 1  # bisection: xs[lo] <= p < xs[hi]
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if xs[mid] <= p:
+                lo = mid
+            else:
+                hi = mid
+        i, w = lo, (p - xs[lo]) / (xs[lo + 1] - xs[lo])
+    f = m.engine_f[i] + w * (m.engine_f[i + 1] - m.engine_f[i])
+    c = m.engine_c[i] + w * (m.engine_c[i + 1] - m.engine_c[i])
+    return f + c * rate * abs(rate)
+
+
+@njit(cache=True)
+def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
+    """Advance by dt [s] with the throat at throat (3,) [m] moving at throat_vel (3,) [m/s];
+    force_out (3,) = the cables' pull on the throat [N] (mean over the step)."""
+    for i in range(3):
+        force_out[i] = 0.0
+    st.tension[0] = 0.0
+    st.tension[1] = 0.0
+    if math.isnan(st.rest[0]):
+        if throat[0] <= m.wire_x_m:
+            return
+        st.rest[0] = m.half_span_m + throat[1]
+        st.rest[1] = m.half_span_m - throat[1]
+    w = st.work
+    for s in range(2):
+        d0, d1, d2 = throat[0] - m.sheaves[s, 0], throat[1] - m.sheaves[s, 1], throat[2] - m.sheaves[s, 2]
+        ln = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        w[s, 0] = ln - st.rest[s]
+        w[s, 1] = (d0 * throat_vel[0] + d1 * throat_vel[1] + d2 * throat_vel[2]) / ln
+        w[s, 2], w[s, 3], w[s, 4] = -d0 / ln, -d1 / ln, -d2 / ln
+    n = max(1, int(round(dt / m.substep_s)))
+    h = dt / n
+    u, v, x = st.u, st.v, st.crosshead
+    engine_mean = 0.0
+    for _ in range(n):
+        pull = 0.0
+        for s in range(2):
+            e1 = w[s, 0] - u[s, 0]
+            t1 = max(0.0, m.k1 * e1 + m.c1 * (w[s, 1] - v[s, 0])) if e1 > 0.0 else 0.0
+            f_sheave = _damper(m, 0, u[s, 0] - u[s, 1], v[s, 0] - v[s, 1])
+            e3 = u[s, 1] - u[s, 2]
+            t3 = max(0.0, m.k3 * e3 + m.c3 * (v[s, 1] - v[s, 2])) if e3 > 0.0 else 0.0
+            f_anchor = _damper(m, 1, u[s, 2] - x[0], v[s, 2] - x[1])
+            v[s, 0] += h * (t1 - f_sheave) / m.mass[0]
+            v[s, 1] += h * (f_sheave - t3) / m.mass[1]
+            v[s, 2] += h * (t3 - f_anchor) / m.mass[2]
+            pull += f_anchor
+            st.tension[s] += t1 / n
+        fe = _engine(m, x[0], x[1])
+        engine_mean += fe / n
+        x[1] += h * (pull - fe) / m.crosshead_kg
+        for s in range(2):
+            for j in range(3):
+                u[s, j] += h * v[s, j]
+        x[0] += h * x[1]
+        if x[0] < 0.0:  # the battery stop
+            x[0] = 0.0
+            x[1] = max(x[1], 0.0)
+    st.engine_N[0] = engine_mean
+    for s in range(2):
+        for i in range(3):
+            force_out[i] += st.tension[s] * w[s, 2 + i]
+
+
+@njit(cache=True)
+def lumped_arrest_run(m, st, throat, dts, forces, payout):
+    """lumped_arrest_step over a recorded throat path: throat (n, 6) position [m] and velocity
+    [m/s], dts (n,) [s] the step ending at each row (the first row only starts the run) ->
+    forces (n, 3) [N], payout (n,) [m]."""
+    for k in range(1, throat.shape[0]):
+        lumped_arrest_step(m, st, throat[k, :3], throat[k, 3:], dts[k], forces[k])
+        payout[k] = st.crosshead[0]
