@@ -13,9 +13,9 @@ import numpy as np
 from .payloads import PayloadError, decode_controls
 
 INBOX_CAPACITY = 256  # messages a link buffers between drains: a flood cannot grow memory
-# Lockstep waits by yielding the CPU between looks at the buffer, not by sleeping: on a virtual
-# machine a sleeping vCPU halts and wakes up late (lockstep real-time factor 2.75 sleeping 50 us,
-# 6.74 yielding, with the external controller over Zenoh on the 2-core machine).
+# Lockstep waits by yielding the CPU between looks at the buffer, not by sleeping or blocking: on a
+# virtual machine a sleeping vCPU halts and wakes up late (README, HIL runtime: the lockstep
+# real-time factors before and after).
 _yield = getattr(os, "sched_yield", lambda: time.sleep(0))
 
 
