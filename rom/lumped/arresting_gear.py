@@ -83,10 +83,12 @@ def lumped_arresting_gear(gear: dict, wire_x_m: float, substep_s: float = SUBSTE
     grid, force, c = engine_table(gear)
     mass = np.array([0.25 * seg * rho + 0.5 * p["terminal_mass_kg"], 0.5 * (seg + below) * rho,
                      0.5 * (seg + below) * rho])
+    dead_end_kg = 1.5 * 1.5 * rho  # each side's 1.5 m dead-end rope into the crosshead, 1.5 times as dense
+    crosshead_kg = e["effective_mass_kg"] + 2.0 * 0.5 * dead_end_kg
     return LumpedArrestingGear(
         float(wire_x_m), np.array([[wire_x_m, -l0, z], [wire_x_m, l0, z]], float), l0, k1,
         p["axial_damping_N_s"] / side, pc["axial_stiffness_N"] / below, pc["axial_damping_N_s"] / below, mass,
-        e["effective_mass_kg"] + 0.5 * 1.5 * rho * 1.5 * 2.0, np.array(xs, float), np.array(fs, float),
+        crosshead_kg, np.array(xs, float), np.array(fs, float),
         np.array(cs, float), np.array(rs, float), ea_l, grid[1:].copy(), force[1:].copy(), c[1:].copy(),
         float(substep_s))
 
