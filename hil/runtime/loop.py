@@ -2,8 +2,9 @@
 controller), sensors and link exchanges at divisors of the physics rate, failsafes.
 
 Per physics frame k: sensors due are sampled (at the link's sensor_phase, in frames after the
-link frames), the link sends what is due, on link frames the controls are read (in lockstep: awaited for this frame), the failsafe judges their age, the plant
-steps, and the loop waits for the next deadline. Stale controls (older than controls_max_age_s)
+link frames), the link sends what is due, on link frames the controls are read (in lockstep:
+awaited for this frame), the failsafe judges their age, the plant steps, and the loop waits for
+the next deadline. Stale controls (older than controls_max_age_s)
 are held or replaced by trim, as configured, with an event and a count; a non-finite plant state
 ends the run with an error and a dump of the last frames; SIGINT and SIGTERM end it cleanly.
 """
