@@ -352,10 +352,10 @@ def cmd_validate(args) -> int:
     from .validation import public, validate_rom, worst_case
 
     cfg = _load(args)
-    rom = load_rom(args.rom_file, cfg)
+    rom = load_rom(args.rom_file, cfg, neural_gears=args.neural_gears)
     rep = validate_rom(cfg, rom.model, args.data, args.fullorder_cases, progress=None if args.json else _progress)
     plots = _plots_dir(args.plots)
-    out = public(rep)
+    out = {**public(rep), "rom": rom.describe()}
     if plots:
         from .plots import validation_figures
 
@@ -480,6 +480,8 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("data", metavar="DATA", help="held-out dataset directory")
     v.add_argument("--fullorder-cases", type=int, default=1, metavar="N", help="cases also flown with the full-order "
                    "model in this run for the speed-up (default 1; 0: none)")
+    v.add_argument("--neural-gears", action="store_true", help="fly the artifact's gear nets instead of the lumped "
+                   "full-order gears (to compare them)")
     h = sub.add_parser("hil", help="the default scenario in real time (or lockstep) against an external flight "
                        "controller over Zenoh, the PX4 simulator MAVLink protocol or ArduPilot's JSON SITL link")
     h.add_argument("--link", choices=("zenoh", "px4", "ardupilot"), required=True, help="the link to the flight controller")

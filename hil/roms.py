@@ -28,13 +28,18 @@ class LoadedRom:
 
     def describe(self) -> dict:
         return {"kind": self.artifact.kind, "artifact": self.path, "model_hash_match": self.model_hash_match,
-                "trained_on": self.artifact.meta["provenance"]["dataset"]}
+                "trained_on": self.artifact.meta["provenance"]["dataset"],
+                "components": {"gears": "neural" if self.model.neural_gears else "lumped full-order",
+                               "arresting gear": "lumped full-order", "hook diagnostics": "neural"}}
 
 
-def load_rom(path, cfg: Config) -> LoadedRom:
-    """The artifact at path (None: the shipped default) as a runtime model."""
+def load_rom(path, cfg: Config, neural_gears: bool = False) -> LoadedRom:
+    """The artifact at path (None: the shipped default) as a runtime model; neural_gears: its gear
+    nets instead of the lumped gears."""
+    from .scenario.arrest import arrest_setup
+
     p = DEFAULT_ROM if path is None else Path(path)
-    model, art = load_ground_rom(p)
+    model, art = load_ground_rom(p, arrest_setup(cfg), neural_gears)
     return LoadedRom(model, art, str(p), art.meta["provenance"]["model_hash"] == cfg.digest())
 
 

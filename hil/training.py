@@ -23,6 +23,7 @@ from .airframe.model import hook_point_body
 from .config import Config, ConfigError
 from .datagen.execute import code_version
 from .datagen.cases import LANDING_KEYS
+from .scenario.arrest import arrest_setup
 from .validation import public, validate_rom
 
 DEFAULT_EPOCHS = 300
@@ -69,7 +70,7 @@ def train_artifact(cfg: Config, data_dir, kind: str, out, heldout=None, epochs: 
     }
     if heldout is not None:
         say(f"validating on {heldout} ...")
-        rom = ground_rom_from_artifact(Artifact(kind, comps, meta, str(out)))
+        rom = ground_rom_from_artifact(Artifact(kind, comps, meta, str(out)), arrest_setup(cfg))
         report = public(validate_rom(cfg, rom, heldout, fullorder_cases))
         meta["validation"] = {k: report[k] for k in ("dataset", "worst", "median", "speed", "speedup_vs_fullorder")}
         meta["validation"]["cases"] = [{k: c[k] for k in ("run_id", "errors")} for c in report["cases"]]

@@ -1,22 +1,33 @@
 """The ground-load ROMs at run time (torch-free, compiled, allocation-free): one frame of every
 component together, from the airframe's state to the ground wrench on it.
 
-`load_ground_rom(path)` reads an artifact into a frozen GroundRom (nets, geometry, envelope) and
-`new_ground_state` preallocates its mutable state; `ground_frame(model, state, t, x, r)` is the
-frame. Frame and state layout: rom/features.py. The wire ahead follows the full-order model's rule:
-the one the throat (taken at the hook's deployed angle) has not passed by PASSED_WIRE_M; once the
-throat is past it and the hook load passes ENGAGED_LOAD_N the wire is caught and stays. Further
-ahead of the wire than any training run started, the distance to it is held at that farthest
-distance: the hook and the wire cannot feel each other there, and the net is not asked to
-extrapolate in a feature that does not matter.
+`load_ground_rom(path, arresting_gear)` reads an artifact into a frozen GroundRom (nets, geometry,
+envelope, and the lumped arresting gear of the given configuration: `with_arresting_gear` swaps
+it for a case's) and `new_ground_state` preallocates its mutable state; `ground_frame(model, state,
+t, x, r)` is the frame, FRAME_S long. Frame and state layout: rom/features.py.
 
-Envelope monitor: a feature outside the range seen in training (widened by ENVELOPE_MARGIN of
-that range) counts an out-of-envelope frame for its component; the first one's time and feature are
+The gears are the full-order gears stepped on their own (rom/lumped/landing_gear.py; the
+artifact's gear nets with neural_gears). The arrest's loads are physics too: the lumped arresting
+gear (rom/lumped/arresting_gear.py) pulls on the throat of the lumped hook (rom/lumped/hook.py),
+which swings about its pivot under that pull, its hold-down damper and the deck, and passes the
+loads to the airframe. The wire is caught where the throat of the hook at its deployed angle
+crosses the wire's line no higher above the deck than the pendant (the rigid deployed hook at or
+into the deck: its point is on the deck); a wire crossed higher is flown over. The arrest net runs
+beside them for the hook's stress alone; its wrench is not used. Its features see the wire ahead as
+in training (the full-order rule: the one the throat has not passed by PASSED_WIRE_M, the caught
+one once engaged); further ahead of the wire than any training run started, the distance to it is
+held at that farthest distance.
+
+Envelope monitor: a net's feature outside the range seen in training (widened by ENVELOPE_MARGIN of
+that range) counts an out-of-envelope frame for its component (the lumped components are the
+full-order laws and do not extrapolate: the lumped gears count none); the first one's time and feature are
 kept, so the run can say where it extrapolated.
 """
 
 from __future__ import annotations
 
+import json
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -24,15 +35,23 @@ from numba import njit
 
 from .artifact import Artifact, ArtifactError, load_artifact
 from .features import (ARREST_DIAGNOSTICS, ARREST_INPUTS, COMPONENTS, GEAR_DIAGNOSTICS, GEAR_INPUTS, GEARS, INPUTS,
-                       MIRROR_OUTPUTS, NO_MIRROR, OUTPUTS, ROMS, arrest_features, gear_features)
+                       MIRROR_OUTPUTS, NO_MIRROR, OUTPUTS, ROMS, _point, arrest_features, gear_features)
+from .lumped.arresting_gear import (LumpedArrestingGear, LumpedArrestState, lumped_arrest_step, lumped_arresting_gear,
+                                    lumped_engage, new_lumped_state)
+from .lumped.hook import LumpedHook, LumpedHookState, hook_throat, lumped_hook, lumped_hook_step, new_hook_state
+from .lumped.landing_gear import (LumpedGearState, LumpedLandingGears, lumped_gears_step, lumped_landing_gears,
+                                  new_gear_state)
 from .neural.runtime import NET_ARRAYS, NeuralNet, NeuralScratch, net_from_arrays, net_step, new_scratch
 from .sequences import Geometry
 
+FRAME_S = 1.0e-3  # s, the frame every ground ROM steps at (the nets' training frame)
 PASSED_WIRE_M = 1.0
-ENGAGED_LOAD_N = 2.0e4
 ENVELOPE_MARGIN = 0.05
 N_GEAR_OUT, N_ARREST_OUT = len(OUTPUTS["nose"]), len(OUTPUTS["arrest"])
-PAST_WIRE, PAYOUT_GEO = ARREST_INPUTS.index("past_wire_m"), ARREST_INPUTS.index("payout_geo_m")
+PAST_WIRE = ARREST_INPUTS.index("past_wire_m")
+# The arrest net's output used: the hook's stress.
+NET_HOOK_STRESS = ARREST_DIAGNOSTICS.index("hook_stress_Pa")
+HOOK_PITCH, POINT_HEIGHT = ARREST_DIAGNOSTICS.index("hook_pitch_rad"), ARREST_DIAGNOSTICS.index("point_height_m")
 # The frame's diagnostics (GroundState.diag): each gear's, then the arrest's.
 DIAGNOSTICS = (*(f"{g}_{d}" for g in GEARS for d in GEAR_DIAGNOSTICS), *ARREST_DIAGNOSTICS)
 DIAG = {n: i for i, n in enumerate(DIAGNOSTICS)}
@@ -53,6 +72,10 @@ class GroundRom(NamedTuple):
     arrest_lo: np.ndarray       # (n_arrest_in,)
     arrest_hi: np.ndarray
     past_wire_floor_m: float    # farthest ahead of the wire seen in training (past_wire_m < 0)
+    arresting_gear: LumpedArrestingGear
+    hook: LumpedHook
+    landing_gears: LumpedLandingGears
+    neural_gears: bool          # the gear nets instead of the lumped gears
 
 
 class GroundState(NamedTuple):
@@ -65,8 +88,14 @@ class GroundState(NamedTuple):
     wrench: np.ndarray          # (6,) on the airframe: force [N], moment about the CG [N m], frame
     component_wrench: np.ndarray  # (4, 6) per COMPONENTS, frame
     diag: np.ndarray            # DIAGNOSTICS
-    wire: np.ndarray            # (1,) int: wire ahead, 0-based, -1 none
+    wire: np.ndarray            # (1,) int: the arrest net's wire ahead (or caught), 0-based, -1 none
+    next_wire: np.ndarray       # (1,) int: the next wire line the throat will cross, 0-based
     engaged: np.ndarray         # (1,) int
+    throat: np.ndarray          # (6,) the deployed hook's throat: position [m], velocity [m/s], frame
+    hook_force: np.ndarray      # (3,) N, the cables' pull on the throat, frame
+    hook: LumpedHookState
+    gear: LumpedArrestState
+    gears: LumpedGearState
     yaw0: np.ndarray            # (1,) rad, the handover heading
     weight_setting_kg: np.ndarray  # (1,)
     outside: np.ndarray         # (4,) int: out-of-envelope frames per component
@@ -80,8 +109,10 @@ def _envelope(arrays: dict) -> tuple[np.ndarray, np.ndarray]:
     return lo - pad, hi + pad
 
 
-def ground_rom_from_artifact(art: Artifact) -> GroundRom:
-    """The runtime model of a neural artifact (ArtifactError when something it needs is missing)."""
+def ground_rom_from_artifact(art: Artifact, setup, neural_gears: bool = False) -> GroundRom:
+    """The runtime model of a neural artifact (ArtifactError when something it needs is missing)
+    with the lumped arresting gear and landing gears of the full-order setup (fullorder.arrest
+    ArrestSetup); neural_gears: the artifact's gear nets instead of the lumped gears."""
     for rom in ROMS:
         arrays = art.components.get(rom)
         if arrays is None:
@@ -103,21 +134,45 @@ def ground_rom_from_artifact(art: Artifact) -> GroundRom:
                      np.array([geo.gear_points_b[g] for g in GEARS], float), np.array(geo.pivot_b, float),
                      np.array(geo.throat_b, float), np.array(geo.wires_x_m, float), geo.sheave_half_span_m,
                      np.array([env["nose"][0], env["main"][0]]), np.array([env["nose"][1], env["main"][1]]),
-                     env["arrest"][0], env["arrest"][1], float(art.components["arrest"]["x_min"][PAST_WIRE]))
+                     env["arrest"][0], env["arrest"][1], float(art.components["arrest"]["x_min"][PAST_WIRE]),
+                     lumped_arresting_gear(setup.arresting_gear), lumped_hook(setup), _landing_gears(setup),
+                     bool(neural_gears))
 
 
-def load_ground_rom(path) -> tuple[GroundRom, Artifact]:
+_GEARS: dict[str, LumpedLandingGears] = {}  # configuration digest -> lumped_landing_gears
+
+
+def _landing_gears(setup) -> LumpedLandingGears:
+    """The lumped gears of a setup, built once per gear configuration (a few ms)."""
+    key = json.dumps([setup.landing_gear, setup.aircraft["gear"]], sort_keys=True, default=str)
+    if key not in _GEARS:
+        _GEARS[key] = lumped_landing_gears(setup)
+    return _GEARS[key]
+
+
+def for_case(model: GroundRom, setup, yaw0_rad: float) -> GroundRom:
+    """model for one case: the lumped arresting gear and gears of its setup (its engine setting),
+    the tires rolling along the heading yaw0_rad [rad] (the full-order tires' fixed roll axis)."""
+    gears = _landing_gears(setup)
+    axis = np.tile([math.cos(yaw0_rad), math.sin(yaw0_rad), 0.0], (gears.tires.roll_axis.shape[0], 1))
+    gears = gears._replace(tires=gears.tires._replace(roll_axis=axis))
+    return model._replace(arresting_gear=lumped_arresting_gear(setup.arresting_gear), landing_gears=gears,
+                          hook=lumped_hook(setup))
+
+
+def load_ground_rom(path, setup, neural_gears: bool = False) -> tuple[GroundRom, Artifact]:
     art = load_artifact(path, kind="neural")
-    return ground_rom_from_artifact(art), art
+    return ground_rom_from_artifact(art, setup, neural_gears), art
 
 
 def new_ground_state(model: GroundRom, yaw0_rad: float, weight_setting_kg: float) -> GroundState:
     nets = (model.nose, model.main, model.main, model.arrest)
     return GroundState(tuple(new_scratch(n) for n in nets), np.zeros(len(GEAR_INPUTS)), np.zeros(len(ARREST_INPUTS)),
                        np.zeros(N_GEAR_OUT), np.zeros(N_ARREST_OUT), np.zeros(6), np.zeros((4, 6)),
-                       np.zeros(len(DIAGNOSTICS)), np.full(1, -2, np.int64), np.zeros(1, np.int64),
-                       np.array([yaw0_rad]), np.array([weight_setting_kg]), np.zeros(4, np.int64), np.full(4, np.nan),
-                       np.full(4, -1, np.int64))
+                       np.zeros(len(DIAGNOSTICS)), np.full(1, -2, np.int64), np.full(1, -1, np.int64),
+                       np.zeros(1, np.int64), np.zeros(6), np.zeros(3), new_hook_state(model.hook),
+                       new_lumped_state(model.arresting_gear), new_gear_state(), np.array([yaw0_rad]),
+                       np.array([weight_setting_kg]), np.zeros(4, np.int64), np.full(4, np.nan), np.full(4, -1, np.int64))
 
 
 @njit(cache=True)
@@ -168,16 +223,75 @@ def _gear_frame(net, model, st, g, e, t, x, r):
 
 
 @njit(cache=True)
+def _catch(model, st):
+    """Engagement at the wire lines the deployed hook's throat has crossed since the last frame:
+    caught with it at or below the pendant's height (frame z at or below it: z down), else flown
+    over; the cables then pay out from the lumped hook's throat."""
+    wires = model.wires_x_m
+    while st.engaged[0] == 0 and 0 <= st.next_wire[0] < wires.shape[0] and st.throat[0] > wires[st.next_wire[0]]:
+        k = st.next_wire[0]
+        if st.throat[2] >= model.arresting_gear.sheave_z_m:
+            lumped_engage(model.arresting_gear, st.gear, wires[k], st.hook.throat)
+            st.engaged[0] = 1
+            st.wire[0] = k
+        else:
+            st.next_wire[0] = k + 1
+
+
+@njit(cache=True)
+def _arrest_frame(model, st, x, r):
+    """The lumped gear's pull on the throat of the lumped hook, which passes it (with the deck's
+    force on its point and the hold-down's reaction) to the airframe: the arrest's wrench (frame,
+    moment about the CG) and load diagnostics."""
+    lumped_arrest_step(model.arresting_gear, st.gear, st.hook.throat[:3], st.hook.throat[3:], FRAME_S, st.hook_force)
+    lumped_hook_step(model.hook, st.hook, x, r, st.hook_force, FRAME_S)
+    f = st.hook_force
+    for i in range(6):
+        st.component_wrench[3, i] = st.hook.wrench[i]
+    base = 3 * (N_GEAR_OUT - 6)
+    g = st.gear
+    d = st.diag
+    d[base] = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])
+    d[base + 1], d[base + 2] = g.tension[0], g.tension[1]
+    d[base + 3], d[base + 4] = g.purchase[0], g.purchase[1]
+    d[base + 5] = g.crosshead[0]
+    d[base + HOOK_PITCH] = st.hook.angle[0] - model.hook.deployed_rad  # negative: swung up
+    d[base + POINT_HEIGHT] = -st.hook.point[2]
+
+
+@njit(cache=True)
+def _lumped_gears_frame(model, st, x, r):
+    """The lumped gears over the coming frame: their wrenches (frame) and loads."""
+    g = st.gears
+    lumped_gears_step(model.landing_gears, g, x, r, FRAME_S)
+    n = N_GEAR_OUT - 6
+    for k in range(3):
+        for i in range(6):
+            st.component_wrench[k, i] = g.wrench[k, i]
+        for i in range(n):
+            st.diag[k * n + i] = g.load[k, i]
+
+
+@njit(cache=True)
 def ground_frame(model, st, t, x, r):
     """One frame of every ground ROM at scenario time t [s] for the airframe state x (13, rom/features)
     with attitude matrix r (body -> frame): st.wrench, st.component_wrench and st.diag."""
+    st.throat[0], st.throat[1], st.throat[2], st.throat[3], st.throat[4], st.throat[5] = _point(x, r, model.throat_b)
     if st.wire[0] == -2:
         st.wire[0] = _wire_ahead(model, x, r, 0)
+        st.next_wire[0] = 0
+        while st.next_wire[0] < model.wires_x_m.shape[0] and model.wires_x_m[st.next_wire[0]] < st.throat[0]:
+            st.next_wire[0] += 1
     elif st.engaged[0] == 0 and st.wire[0] >= 0:
         st.wire[0] = _wire_ahead(model, x, r, st.wire[0])
-    _gear_frame(model.nose, model, st, 0, 0, t, x, r)
-    _gear_frame(model.main, model, st, 1, 1, t, x, r)
-    _gear_frame(model.main, model, st, 2, 1, t, x, r)
+    hook_throat(model.hook, st.hook, x, r)
+    _catch(model, st)
+    if model.neural_gears:
+        _gear_frame(model.nose, model, st, 0, 0, t, x, r)
+        _gear_frame(model.main, model, st, 1, 1, t, x, r)
+        _gear_frame(model.main, model, st, 2, 1, t, x, r)
+    else:
+        _lumped_gears_frame(model, st, x, r)
     x_wire = model.wires_x_m[st.wire[0]] if st.wire[0] >= 0 else np.nan
     arrest_features(x, r, model.pivot_b, model.throat_b, st.yaw0[0], x_wire, model.sheave_half_span_m,
                     st.weight_setting_kg[0], st.x_arrest)
@@ -185,12 +299,9 @@ def ground_frame(model, st, t, x, r):
     _check_envelope(st.outside, st.first_outside_t, st.first_outside_feature, 3, t, st.x_arrest, model.arrest_lo,
                     model.arrest_hi)
     net_step(model.arrest, st.scratch[3], st.x_arrest, st.y_arrest)
-    _to_frame(r, st.y_arrest, NO_MIRROR, st.component_wrench[3])
     base = 3 * (N_GEAR_OUT - 6)
-    for k in range(N_ARREST_OUT - 6):
-        st.diag[base + k] = st.y_arrest[6 + k]
-    if st.diag[base] > ENGAGED_LOAD_N and st.x_arrest[PAYOUT_GEO] > 0.0:  # the throat is past the wire
-        st.engaged[0] = 1
+    st.diag[base + NET_HOOK_STRESS] = st.y_arrest[6 + NET_HOOK_STRESS]
+    _arrest_frame(model, st, x, r)
     for i in range(6):
         st.wrench[i] = (st.component_wrench[0, i] + st.component_wrench[1, i] + st.component_wrench[2, i]
                         + st.component_wrench[3, i])

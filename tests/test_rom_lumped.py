@@ -1,21 +1,23 @@
-"""The lumped arresting gear (rom/lumped/arresting_gear.py): momentum balance of its cables and
+"""The lumped components (rom/lumped): the arresting gear's momentum balance of its cables and
 crosshead, quasi-static equilibrium with the engine and symmetry of a centred pull, no force
-before the throat reaches the wire, and no allocation in steady-state stepping."""
+before the throat reaches the wire, and no allocation in steady-state stepping; the landing gears
+against the full-order gears on the same prescribed touchdown."""
 
 import numpy as np
 import pytest
 from numba import njit
 from numba.core.runtime import rtsys
+from scipy.spatial.transform import Rotation
 
 from hil.config import load_config
-from rom.lumped.arresting_gear import lumped_arrest_step, lumped_arresting_gear, new_lumped_state
+from rom.lumped.arresting_gear import lumped_arrest_step, lumped_arresting_gear, lumped_engage, new_lumped_state
 
 WIRE_X_M = 67.0
 FRAME_S = 1.0e-3
 
 
 def _model():
-    return lumped_arresting_gear(load_config().arresting_gear, WIRE_X_M)
+    return lumped_arresting_gear(load_config().arresting_gear)
 
 
 def _throat_path(n: int, speed_mps: float, decel_mps2: float, y_m: float):
@@ -24,7 +26,7 @@ def _throat_path(n: int, speed_mps: float, decel_mps2: float, y_m: float):
     t = np.arange(n) * FRAME_S
     v = np.maximum(speed_mps - decel_mps2 * t, 0.0)
     x = WIRE_X_M - 1.0 + np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * FRAME_S)])
-    pos = np.column_stack([x, np.full(n, y_m), np.full(n, m.sheaves[0, 2])])
+    pos = np.column_stack([x, np.full(n, y_m), np.full(n, m.sheave_z_m)])
     vel = np.column_stack([v, np.zeros(n), np.zeros(n)])
     return m, pos, vel
 
@@ -32,10 +34,12 @@ def _throat_path(n: int, speed_mps: float, decel_mps2: float, y_m: float):
 @njit
 def _drive(m, st, pos, vel, dt, forces, momentum, impulse):
     for k in range(pos.shape[0]):
+        if np.isnan(st.wire_x[0]) and pos[k, 0] > WIRE_X_M:
+            lumped_engage(m, st, WIRE_X_M, pos[k])
         lumped_arrest_step(m, st, pos[k], vel[k], dt, forces[k])
         p = m.crosshead_kg * st.crosshead[1]
         for s in range(2):
-            for j in range(3):
+            for j in range(m.mass.shape[0]):
                 p += m.mass[j] * st.v[s, j]
         momentum[k] = p
         impulse[k] = dt * (st.tension[0] + st.tension[1] - st.engine_N[0])
@@ -43,7 +47,7 @@ def _drive(m, st, pos, vel, dt, forces, momentum, impulse):
 
 def _run(m, pos, vel):
     n = pos.shape[0]
-    st = new_lumped_state()
+    st = new_lumped_state(m)
     forces, momentum, impulse = np.zeros((n, 3)), np.zeros(n), np.zeros(n)
     _drive(m, st, pos, vel, FRAME_S, forces, momentum, impulse)
     return st, forces, momentum, impulse
@@ -71,7 +75,8 @@ def test_a_slow_centred_pull_is_symmetric_and_balances_the_engine():
     # dashpots' share well under a percent at 2 m/s).
     assert st.tension.sum() == pytest.approx(st.engine_N[0], rel=0.01)
     # The pull on the throat is the two tensions along the pendant's sides.
-    d = m.sheaves - pos[-1]
+    sheaves = np.array([[WIRE_X_M, -m.half_span_m, m.sheave_z_m], [WIRE_X_M, m.half_span_m, m.sheave_z_m]])
+    d = sheaves - pos[-1]
     expect = sum(st.tension[s] * d[s] / np.linalg.norm(d[s]) for s in range(2))
     np.testing.assert_allclose(forces[-1], expect, rtol=1e-9)
 
@@ -79,7 +84,7 @@ def test_a_slow_centred_pull_is_symmetric_and_balances_the_engine():
 def test_lumped_stepping_allocates_nothing_in_steady_state():
     def allocations(n):
         m, pos, vel = _throat_path(n, 60.0, 25.0, 2.0)
-        st = new_lumped_state()
+        st = new_lumped_state(m)
         out = (np.zeros((n, 3)), np.zeros(n), np.zeros(n))
         before = rtsys.get_allocation_stats()
         _drive(m, st, pos, vel, FRAME_S, *out)
@@ -87,3 +92,43 @@ def test_lumped_stepping_allocates_nothing_in_steady_state():
 
     allocations(10)  # compile
     assert allocations(3000) == allocations(10)
+
+
+def _touchdown_pose(t: float):
+    """A prescribed touchdown: 60 m/s along the deck, pitched 2 deg and rolled 1.5 deg, sinking at
+    3 m/s and flaring to level over 0.3 s, the left main wheel 5 cm above the deck at t = 0."""
+    from fullorder.arrest import BodyState
+
+    r = Rotation.from_euler("ZYX", [0.0, 2.0, 1.5], degrees=True).as_matrix()
+    tf = min(t, 0.3)
+    z = 3.0 * (tf - tf * tf / 0.6)
+    vz = 3.0 * max(0.0, 1.0 - t / 0.3)
+    return BodyState(np.array([60.0 * t, 0.0, -2.05 + z]), np.array([60.0, 0.0, vz]), r, np.zeros(3))
+
+
+def test_the_lumped_gears_are_the_full_order_gears_on_a_prescribed_touchdown():
+    """The same airframe path through the full-order gears-only model (Newmark, 0.2 ms) and the
+    lumped gears (1 ms frames): every gear's peak tire load and stroke agree to 1 % (0.2 % measured)."""
+    from fullorder.arrest import COL, GEAR_NAMES, ArrestRun
+    from hil.scenario.arrest import arrest_setup
+    from rom.lumped.landing_gear import LOADS, lumped_gears_run, lumped_landing_gears, new_gear_state
+
+    cfg = load_config().with_value("scenario", "arrest.time_limit_s", 0.4)
+    setup = arrest_setup(cfg)
+    fom = ArrestRun(setup, _touchdown_pose(0.0), airframe=lambda t, dt, w: _touchdown_pose(t + dt),
+                    parts=GEAR_NAMES).run()
+    frames = np.arange(0.0, 0.4, FRAME_S)
+    xs, rs = np.zeros((frames.size, 13)), np.zeros((frames.size, 3, 3))
+    for k, t in enumerate(frames):
+        pose = _touchdown_pose(t)
+        q = Rotation.from_matrix(pose.attitude).as_quat()  # scalar last
+        xs[k, :3], xs[k, 3:6], xs[k, 6], xs[k, 7:10] = pose.position, pose.velocity, q[3], q[:3]
+        rs[k] = pose.attitude
+    m = lumped_landing_gears(setup)
+    wrenches, loads = np.zeros((frames.size, 3, 6)), np.zeros((frames.size, 3, len(LOADS)))
+    lumped_gears_run(m, new_gear_state(), xs, rs, FRAME_S, wrenches, loads)
+    for g, name in enumerate(GEAR_NAMES):
+        ref = fom.log[:, COL[f"{name}_tire_N"]].max()
+        assert ref > 1.5e4, name  # every gear took load: nose 19 kN, mains 63 and 92 kN
+        assert loads[:, g, 0].max() == pytest.approx(ref, rel=0.01), name
+        assert loads[:, g, 3].max() == pytest.approx(fom.log[:, COL[f"{name}_stroke_m"]].max(), rel=0.01), name

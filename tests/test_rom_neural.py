@@ -1,6 +1,7 @@
-"""The neural ROM: torch and the numba runtime agree, training learns a known dynamical system, the
-ground frame allocates nothing, mirrors the main gears, monitors its envelope, and refuses a
-malformed artifact."""
+"""The neural ROM and the ground frame: torch and the numba runtime agree, training learns a known
+dynamical system, the ground frame allocates nothing, mirrors the main gears, catches a wire only
+where the throat crosses it on the deck and passes the cables' pull through the hook pivot,
+monitors its envelope, and refuses a malformed artifact."""
 
 import numpy as np
 import pytest
@@ -9,6 +10,8 @@ from numba.core.runtime import rtsys
 from rom.artifact import Artifact, ArtifactError
 from rom.features import INPUTS, OUTPUTS, ROMS, _point
 from rom.neural.runtime import net_from_arrays, net_rollout, new_scratch, tanh_arith
+from hil.config import load_config
+from hil.scenario.arrest import arrest_setup
 from rom.runtime import DIAG, ground_frame, ground_frames, ground_rom_from_artifact, new_ground_state
 from rom.sequences import Geometry, Sequence
 
@@ -19,6 +22,7 @@ from rom.neural.train import train_rom  # noqa: E402
 
 GEOMETRY = Geometry({"nose": (5.0, 0.0, 2.0), "main_left": (-0.6, -1.75, 2.0), "main_right": (-0.6, 1.75, 2.0)},
                     (-3.5, 0.0, 0.9), (-5.3, 0.0, 2.2), (10.0, 22.0, 34.0, 46.0), 16.5, 14000.0)
+SETUP = arrest_setup(load_config())
 
 
 def _random_arrays(rom: str, seed: int, hidden: int = 8, width: int = 12) -> dict:
@@ -107,14 +111,16 @@ def _allocations(rom, n: int) -> int:
     return after.alloc - before.alloc
 
 
-def test_ground_frames_allocate_nothing_in_steady_state():
-    rom = ground_rom_from_artifact(_artifact())
+@pytest.mark.parametrize("neural_gears", [False, True])
+def test_ground_frames_allocate_nothing_in_steady_state(neural_gears):
+    rom = ground_rom_from_artifact(_artifact(), SETUP, neural_gears)
     _allocations(rom, 10)  # compile
     assert _allocations(rom, 10000) == _allocations(rom, 10)
 
 
-def test_main_gears_mirror_each_other_in_a_symmetric_state():
-    rom = ground_rom_from_artifact(_artifact())
+@pytest.mark.parametrize("neural_gears", [False, True])
+def test_main_gears_mirror_each_other_in_a_symmetric_state(neural_gears):
+    rom = ground_rom_from_artifact(_artifact(), SETUP, neural_gears)
     st = new_ground_state(rom, 0.0, 14000.0)
     x, r = _airframe()
     for k in range(50):
@@ -144,7 +150,7 @@ def test_rigid_point_velocity_is_the_derivative_of_its_position():
 def test_the_envelope_monitor_counts_frames_outside_the_training_range():
     comps = {rom: _random_arrays(rom, k) for k, rom in enumerate(ROMS)}
     comps["nose"]["x_min"][0], comps["nose"]["x_max"][0] = -1.0, 0.0  # depth of the nose tire point [m]
-    rom = ground_rom_from_artifact(_artifact(comps))
+    rom = ground_rom_from_artifact(_artifact(comps), SETUP, neural_gears=True)
     st = new_ground_state(rom, 0.0, 14000.0)
     x, r = _airframe(depth=-2.2)
     for k in range(20):
@@ -161,13 +167,13 @@ def test_a_malformed_neural_artifact_is_refused_clearly():
     comps = {rom: _random_arrays(rom, k) for k, rom in enumerate(ROMS)}
     del comps["arrest"]
     with pytest.raises(ArtifactError, match="no 'arrest' component"):
-        ground_rom_from_artifact(_artifact(comps))
+        ground_rom_from_artifact(_artifact(comps), SETUP)
     comps = {rom: _random_arrays(rom, k) for k, rom in enumerate(ROMS)}
     comps["nose"] = _random_arrays("arrest", 0)
     with pytest.raises(ArtifactError, match="'nose' maps 15 inputs"):
-        ground_rom_from_artifact(_artifact(comps))
+        ground_rom_from_artifact(_artifact(comps), SETUP)
     with pytest.raises(ArtifactError, match="geometry"):
-        ground_rom_from_artifact(_artifact(meta={"provenance": {}}))
+        ground_rom_from_artifact(_artifact(meta={"provenance": {}}), SETUP)
 
 
 def test_geometric_payout_is_the_rigid_pendant_payout_and_its_rate_the_derivative():
@@ -192,34 +198,41 @@ def test_geometric_payout_is_the_rigid_pendant_payout_and_its_rate_the_derivativ
     assert out[13] == 0.0 and out[14] == 0.0
 
 
-def _loaded_hook_rom(past_wire_range_m: tuple):
-    """Nets with random weights, the arrest net's hook load held at 100 kN whatever it sees."""
-    comps = {rom: _random_arrays(rom, k) for k, rom in enumerate(ROMS)}
-    hook = OUTPUTS["arrest"].index("hook_load_N")
-    comps["arrest"]["w2"][hook] = 0.0
-    comps["arrest"]["b2"][hook] = 0.0
-    comps["arrest"]["y_mean"][hook], comps["arrest"]["y_std"][hook] = 1.0e5, 1.0
-    comps["arrest"]["x_min"][0], comps["arrest"]["x_max"][0] = past_wire_range_m
-    return ground_rom_from_artifact(_artifact(comps))
-
-
-def test_the_wire_is_caught_only_once_the_throat_is_past_it():
-    """A hook load over 20 kN before the throat reaches the wire is not an engagement (wire 1 at
-    10 m; the throat is 5.3 m behind the CG)."""
-    rom = _loaded_hook_rom((-1e3, 1e3))
+def test_a_wire_is_caught_where_the_throat_crosses_it_on_the_deck_and_pulls_through_the_pivot():
+    """Wire 1 (10 m) crossed with the deployed throat 0.3 m above the deck is flown over; wire 2
+    (22 m) crossed with it on the deck is caught there. The cables then pull the throat aft and the
+    hook passes the pull to the airframe at its pivot (no moment about the pivot)."""
+    rom = ground_rom_from_artifact(_artifact(), SETUP)
     st = new_ground_state(rom, 0.0, 14000.0)
-    x, r = _airframe(vx=60.0)
-    for k, cg_x in enumerate((0.0, 10.0, 15.0)):  # throat 15.3 m and 5.3 m short of the wire
+    x, r = _airframe(vx=60.0, depth=-2.5)  # throat 5.3 m behind and 2.2 m below the CG
+    k = 0
+    for cg_x in np.arange(14.0, 22.0, 0.06):  # across wire 1 in the air
         x[0] = cg_x
         ground_frame(rom, st, k * 1e-3, x, r)
-        assert st.engaged[0] == 0 and st.diag[DIAG["hook_load_N"]] == pytest.approx(1.0e5)
-    x[0] = 15.5  # the throat 0.2 m past the wire
-    ground_frame(rom, st, 3e-3, x, r)
-    assert st.engaged[0] == 1 and st.wire[0] == 0
+        k += 1
+    assert st.engaged[0] == 0 and st.next_wire[0] == 1 and not st.component_wrench[3].any()
+    x[2] = -2.2  # the throat on the deck
+    for cg_x in np.arange(22.0, 27.3, 0.06):
+        x[0] = cg_x
+        ground_frame(rom, st, k * 1e-3, x, r)
+        k += 1
+        assert st.engaged[0] == 0
+    x[0] = 27.32
+    ground_frame(rom, st, k * 1e-3, x, r)
+    assert st.engaged[0] == 1 and st.wire[0] == 1 and st.gear.wire_x[0] == 22.0
+    for j in range(1, 200):
+        x[0] = 27.32 + 0.06 * j
+        ground_frame(rom, st, (k + j) * 1e-3, x, r)
+    w = st.component_wrench[3]
+    assert w[0] < -1e4 and st.diag[DIAG["hook_load_N"]] == pytest.approx(np.linalg.norm(w[:3]))
+    np.testing.assert_allclose(w[3:], np.cross(r @ np.array(GEOMETRY.pivot_b), w[:3]), rtol=1e-12, atol=1e-6)
+    assert st.diag[DIAG["payout_m"]] > 0.0
 
 
 def test_farther_ahead_of_the_wire_than_training_the_distance_is_held_at_the_farthest_seen():
-    rom = _loaded_hook_rom((-20.0, 0.0))  # the monitor's range: -21 m to 1 m
+    comps = {rom: _random_arrays(rom, k) for k, rom in enumerate(ROMS)}
+    comps["arrest"]["x_min"][0], comps["arrest"]["x_max"][0] = -20.0, 0.0  # the monitor's range: -21 m to 1 m
+    rom = ground_rom_from_artifact(_artifact(comps), SETUP)
     st = new_ground_state(rom, 0.0, 14000.0)
     x, r = _airframe(vx=60.0)
     x[0] = -40.0  # the pivot 53.5 m ahead of wire 1

@@ -30,16 +30,17 @@ from rom.lumped.arresting_gear import lumped_arrest_run, lumped_arresting_gear, 
 def study_case(cfg, run: dict) -> dict:
     arr, fom = run["arrays"], run["attrs"]["summary"]
     wire_x = cfg.carrier["wires"]["distance_from_ramp_m"][fom["wire"] - 1]
-    model, st = lumped_arresting_gear(cfg.arresting_gear, wire_x), new_lumped_state()
+    model = lumped_arresting_gear(cfg.arresting_gear)
+    st = new_lumped_state(model)
     t = arr["t_s"]
     throat = np.ascontiguousarray(arr["interface/arresting_gear/throat"])
     ref = np.linalg.norm(arr["interface/arresting_gear/throat_force"], axis=1)
     payout_ref = arr["diagnostics"][:, arr["diagnostics:columns"].index("payout_m")]
     forces, payout = np.zeros((t.size, 3)), np.zeros(t.size)
     dts = np.diff(t, prepend=t[0])
-    lumped_arrest_run(model, new_lumped_state(), throat, dts, forces, payout)  # compiles on the first case
+    lumped_arrest_run(model, new_lumped_state(model), wire_x, throat, dts, forces, payout)  # compiles on the first case
     wall = time.perf_counter()
-    lumped_arrest_run(model, st, throat, dts, forces, payout)
+    lumped_arrest_run(model, st, wire_x, throat, dts, forces, payout)
     wall = time.perf_counter() - wall
     hook = np.linalg.norm(forces, axis=1)
     dt = float(np.median(np.diff(t)))

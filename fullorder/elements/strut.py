@@ -36,11 +36,10 @@ def _oil_coefficient(xs, cs, n, s):
 
 
 @njit(cache=True, inline="always")
-def _strut_force(model, k, pos, vel, qn, w, q, out, diag):
-    """Force on the body out[0:3], moment on the body out[3:6], force on the axle out[6:9] (the order
-    of the stacked positions: body x, body rotation increment, axle x) from the positions and rates.
-    Returns (energy, power)."""
-    sg = model.struts
+def strut_force(sg, k, pos, vel, qn, w, q, out, diag):
+    """Strut k of the group sg (model.struts): force on the body out[0:3], moment on the body out[3:6],
+    force on the axle out[6:9] (the order of the stacked positions: body x, body rotation increment,
+    axle x) from the positions and rates. Returns (energy, power)."""
     rot_exp(pos[3], pos[4], pos[5], w)
     matmul3(w, qn, q)
     r0 = q[0, 0] * sg.offset[k, 0] + q[0, 1] * sg.offset[k, 1] + q[0, 2] * sg.offset[k, 2]
@@ -122,7 +121,7 @@ def struts_assemble(model, st, u, v, f, matrix, ck, cc):
             d = _strut_dofs(model, k, m)
             pos[m] = (u[d] - st.u_n[d]) if 3 <= m < 6 else model.x0[sg.nodes[k, m // 6], m % 3] + u[d]
             vel[m] = v[d]
-        e, p = _strut_force(model, k, pos, vel, qn, w, q, frc, st.strut_out[k])
+        e, p = strut_force(sg, k, pos, vel, qn, w, q, frc, st.strut_out[k])
         energy += e
         power += p
         for m in range(9):
@@ -140,9 +139,9 @@ def struts_assemble(model, st, u, v, f, matrix, ck, cc):
                 arr = pos if kind == 0 else vel
                 keep = arr[j]
                 arr[j] = keep + _FD_STEP
-                _strut_force(model, k, pos, vel, qn, w, q, fp, dg)
+                strut_force(sg, k, pos, vel, qn, w, q, fp, dg)
                 arr[j] = keep - _FD_STEP
-                _strut_force(model, k, pos, vel, qn, w, q, fm, dg)
+                strut_force(sg, k, pos, vel, qn, w, q, fm, dg)
                 arr[j] = keep
                 for m in range(9):
                     pr = model.free_index[_strut_dofs(model, k, m)]

@@ -25,10 +25,9 @@ _FD_STEP = 1e-7
 
 
 @njit(cache=True, inline="always")
-def _tire_force(model, k, plane, pos, vel, out, diag):
-    """Force on the axle out[0:3] and generalized force on the spin coordinate out[3]. Returns
-    (stored energy, dissipated power, power delivered by the plane)."""
-    tr = model.tires
+def tire_force(tr, k, plane, pos, vel, out, diag):
+    """Tire k of the group tr (model.tires): force on the axle out[0:3] and generalized force on the
+    spin coordinate out[3]. Returns (stored energy, dissipated power, power delivered by the plane)."""
     nx, ny, nz = plane[3], plane[4], plane[5]
     h = (pos[0] - plane[0]) * nx + (pos[1] - plane[1]) * ny + (pos[2] - plane[2]) * nz
     delta = tr.radius[k] - h
@@ -91,7 +90,7 @@ def tires_assemble(model, st, u, v, f, matrix, ck, cc):
             if m < 3:
                 pos[m] = model.x0[tr.nodes[k, 0], m] + u[d]
             vel[m] = v[d]
-        e, p, pp = _tire_force(model, k, st.plane, pos, vel, frc, st.tire_out[k])
+        e, p, pp = tire_force(tr, k, st.plane, pos, vel, frc, st.tire_out[k])
         energy += e
         power += p
         plane_power += pp
@@ -111,9 +110,9 @@ def tires_assemble(model, st, u, v, f, matrix, ck, cc):
             arr = pos if kind == 0 else vel
             keep = arr[slot]
             arr[slot] = keep + _FD_STEP
-            _tire_force(model, k, st.plane, pos, vel, fp, dg)
+            tire_force(tr, k, st.plane, pos, vel, fp, dg)
             arr[slot] = keep - _FD_STEP
-            _tire_force(model, k, st.plane, pos, vel, fm, dg)
+            tire_force(tr, k, st.plane, pos, vel, fm, dg)
             arr[slot] = keep
             for m in range(4):
                 pr = model.free_index[_tire_dof(model, k, m)]

@@ -211,7 +211,7 @@ class HilPlant:
 
     def _trap(self) -> None:
         su = self.setup
-        code = trap_step(self.rom.model, su.ground, su.airframe, su.surfaces, su.wind, su.x, self.thrust, su.throttle,
+        code = trap_step(su.rom, su.ground, su.airframe, su.surfaces, su.wind, su.x, self.thrust, su.throttle,
                          self.dt, self.k, self.sc, self.stop_speed, self.length_m, self.t0, self.r_ln, self.origin,
                          self.ship_vel, self.diag_cols, self.truth)
         was_engaged = not math.isnan(self.sc.events[0])

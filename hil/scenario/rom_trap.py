@@ -16,7 +16,7 @@ from fullorder.arrest import CHANNELS, COL, GEAR_NAMES, ArrestResult, arrest_sum
 from numba import njit
 
 from rom.features import COMPONENTS, euler_angles
-from rom.runtime import DIAGNOSTICS, envelope_report, ground_frame, new_ground_state
+from rom.runtime import DIAGNOSTICS, FRAME_S, envelope_report, for_case, ground_frame, new_ground_state
 
 from ..airframe.dynamics import airframe_rk4_step
 from ..airframe.model import build_airframe
@@ -26,23 +26,25 @@ from ..config import Config, ConfigError
 from ..frames import quat_to_dcm
 from .arrest import FlightModelLoads, Handover, arrest_setup
 
-ROM_FRAME_S = 1.0e-3
+ROM_FRAME_S = FRAME_S
 
 
 _ATTACHED: dict[str, tuple[float, np.ndarray]] = {}  # configuration digest -> _attached_share
 
 
 def _attached_share(cfg: Config, handover: Handover) -> tuple[float, np.ndarray]:
-    """Mass [kg] and inertia about the CG [kg m^2, body frame] of the gears and hook, which the
-    ground components carry (the full-order model's split, so both backends fly the same airframe).
+    """Mass [kg] and inertia about the CG [kg m^2, body frame] of the gears' unsprung parts, which the
+    gear ROMs carry (the full-order model's split, so both backends fly the same airframe; the hook,
+    a two-force member in the ROMs, stays with the airframe).
     A property of the configuration alone (the body-frame share does not depend on the pose: tested),
     so it is built once per configuration."""
     key = cfg.digest()
     if key not in _ATTACHED:
         try:
-            built = build_model(arrest_setup(cfg), handover.pose, -1, 0.0, True, parts=(*GEAR_NAMES, "hook"))
+            built = build_model(arrest_setup(cfg), handover.pose, -1, 0.0, True, parts=GEAR_NAMES)
+            build_model(arrest_setup(cfg), handover.pose, -1, 0.0, True, parts=("hook",))  # the hook must fit too
         except ValueError as exc:  # geometry or parameters the builders reject
-            raise ConfigError(f"full-order model (the ROM backend takes its gear and hook masses): {exc}") from None
+            raise ConfigError(f"full-order model (the ROM backend takes its gear masses): {exc}") from None
         r0 = handover.pose.attitude
         _ATTACHED[key] = (built.attached_mass_kg, r0.T @ built.attached_inertia @ r0)
     return _ATTACHED[key]
@@ -170,7 +172,9 @@ def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stri
 
 class TrapSetup(NamedTuple):
     """What the ROM trap starts from: the airframe less the ground components' share, the flight
-    state at the handover (flight model layout, landing-area frame) and the ROMs' fresh state."""
+    state at the handover (flight model layout, landing-area frame), the ROMs with this case's
+    arresting gear and their fresh state."""
+    rom: object             # rom.runtime.GroundRom
     airframe: object
     x: np.ndarray
     ground: object          # rom.runtime.GroundState
@@ -187,8 +191,9 @@ def trap_setup(cfg: Config, handover: Handover, rom) -> TrapSetup:
     rest = af.inertia - inertia
     af = af._replace(mass=af.mass - mass, inertia=rest, inertia_inv=np.linalg.inv(rest))
     yaw0 = math.atan2(handover.pose.attitude[1, 0], handover.pose.attitude[0, 0])
+    rom = for_case(rom, arrest_setup(cfg), yaw0)
     ground = new_ground_state(rom, yaw0, cfg.arresting_gear["engine"]["weight_setting_kg"])
-    return TrapSetup(af, flight.x.copy(), ground, np.asarray(handover.surfaces, float), np.asarray(flight.wind, float),
+    return TrapSetup(rom, af, flight.x.copy(), ground, np.asarray(handover.surfaces, float), np.asarray(flight.wind, float),
                      float(handover.thrust_N), float(cfg.scenario["arrest"]["throttle"]))
 
 
@@ -203,7 +208,7 @@ def run_trap_rom(cfg: Config, handover: Handover, rom, progress=None) -> ArrestR
     log = np.zeros((n_max // stride + 2, len(CHANNELS)))
     sc = new_trap_scratch()
     wall0 = time.perf_counter()
-    rows = _trap_loop(rom, su.ground, su.airframe, su.surfaces, su.wind, su.x, su.thrust_N, su.throttle, dt, n_max,
+    rows = _trap_loop(su.rom, su.ground, su.airframe, su.surfaces, su.wind, su.x, su.thrust_N, su.throttle, dt, n_max,
                       stride, float(a["stop_speed_mps"]), float(cfg.carrier["deck"]["landing_area_length_m"]), log, sc)
     wall = time.perf_counter() - wall0
     events, st = sc.events, su.ground

@@ -1,11 +1,13 @@
 """A lumped reduction of the full-order arresting gear (fullorder/components/arresting_gear.py):
-the same engine, dampers and cables, each purchase cable as three masses, driven by the hook
-throat's path; no fitted parameter.
+the same engine, dampers and cables, each purchase cable on the full-order model's nodes, moving
+along the cable only, driven by the hook throat's path; no fitted parameter.
 
 Per side s (port, starboard), along the cable from the throat to the engine:
-  throat -[pendant side and sheave cable, tension-only spring k1, dashpot c1]- A0
-         -[sheave damper]- A1 -[purchase cable below deck, k3, c3]- C -[anchor damper]- crosshead,
-the crosshead shared by both sides (its coordinate the payout per cable, as in the full-order model),
+  throat -[pendant side and sheave cable, tension-only spring k1, dashpot c1]- node 0
+         -[sheave damper]- node 1 -[purchase-cable bars, tension-only]- ... node n-1
+         -[anchor damper]- crosshead,
+the n = segments + 1 nodes and their bars those of the full-order below-deck line (its taut 1.5 m
+dead end into the crosshead taken as rigid), the crosshead shared by both sides (its coordinate the payout per cable, as in the full-order model),
 against the engine F = F_acc(p) + c(p) (dp/dt)^2 (engine_table) and its battery stop at p = 0.
 The pendant does not slide through the throat (the full-order snapshots: 55 kN on one side against
 378 kN on the other in an off-centre trap), so each side pays out its own geometric length: the
@@ -31,15 +33,14 @@ SUBSTEP_S = 1.0e-4
 
 
 class LumpedArrestingGear(NamedTuple):
-    """Frozen: one wire's lumped arresting gear."""
-    wire_x_m: float
-    sheaves: np.ndarray        # (2, 3) port, starboard deck sheaves [m]
-    half_span_m: float         # l0
+    """Frozen: the lumped arresting gear of any wire (the wire's place comes at engagement)."""
+    half_span_m: float         # l0: the deck sheaves at y = -l0 (port), +l0 (starboard) [m]
+    sheave_z_m: float          # the sheaves' and the pendant's height, frame z (negative: above the deck)
     k1: float                  # N/m, pendant side with the sheave cable
     c1: float                  # N s/m
-    k3: float                  # N/m, purchase cable below deck
-    c3: float
-    mass: np.ndarray           # (3,) kg, A0, A1, C (each side)
+    bar_k: np.ndarray          # (n - 2,) N/m, the purchase-cable bars from node 1 to node n-1
+    bar_c: np.ndarray          # (n - 2,) N s/m
+    mass: np.ndarray           # (n,) kg, the nodes (each side)
     crosshead_kg: float
     damper_x: np.ndarray       # (2, 4) m: sheave, anchor damper tables from zero elongation
     damper_f: np.ndarray       # (2, 4) N
@@ -54,22 +55,26 @@ class LumpedArrestingGear(NamedTuple):
 
 class LumpedArrestState(NamedTuple):
     """Mutable, preallocated."""
-    u: np.ndarray          # (2, 3) m: A0, A1, C displacement toward the deck, per side
-    v: np.ndarray          # (2, 3) m/s
+    u: np.ndarray          # (2, n) m: the nodes' displacement toward the deck, per side
+    v: np.ndarray          # (2, n) m/s
     crosshead: np.ndarray  # (2,) payout [m], rate [m/s]
-    rest: np.ndarray       # (2,) m: each side's throat-sheave length at engagement; nan before
+    wire_x: np.ndarray     # (1,) m: the wire caught; nan before engagement
+    rest: np.ndarray       # (2,) m: each side's throat-sheave length at engagement
     tension: np.ndarray    # (2,) N: each side's pendant tension at the throat, mean over the last step
+    purchase: np.ndarray   # (2,) N: each side's purchase-cable tension below the sheave damper, mean over the last step
     engine_N: np.ndarray   # (1,) N: the engine's force on the crosshead
     work: np.ndarray       # (2, 5) per side: payout [m], its rate [m/s], unit vector to the sheave
 
 
-def lumped_arresting_gear(gear: dict, wire_x_m: float, substep_s: float = SUBSTEP_S) -> LumpedArrestingGear:
-    """The lumped gear of the wire at wire_x_m [m] from an arresting_gear.toml configuration."""
+def lumped_arresting_gear(gear: dict, substep_s: float = SUBSTEP_S) -> LumpedArrestingGear:
+    """The lumped gear from an arresting_gear.toml configuration."""
     p, pc, e = gear["pendant"], gear["purchase_cable"], gear["engine"]
     l0, z = 0.5 * p["sheave_span_m"], -p["height_m"]
     seg = pc["below_deck_length_m"] / pc["segments"]
-    below = pc["below_deck_length_m"] - seg            # the purchase line between the two dampers
     rho = pc["linear_density_kg_m"]
+    # The line's bars: the first one shortened by the sheave damper's 0.5 m (full-order builder).
+    bars = np.full(pc["segments"] - 1, seg)
+    bars[0] -= 0.5
     side = l0 - p["terminal_gap_m"]                    # pendant from the centreline to a terminal
     k1 = 1.0 / (side / p["axial_stiffness_N"] + p["terminal_gap_m"] / pc["axial_stiffness_N"])
     ea_l = pc["axial_stiffness_N"] / seg
@@ -81,21 +86,40 @@ def lumped_arresting_gear(gear: dict, wire_x_m: float, substep_s: float = SUBSTE
         cs.append(d["damping_N_s2_m2"])
         rs.append(d["return_ratio"])
     grid, force, c = engine_table(gear)
-    mass = np.array([0.25 * seg * rho + 0.5 * p["terminal_mass_kg"], 0.5 * (seg + below) * rho,
-                     0.5 * (seg + below) * rho])
+    mass = np.zeros(bars.size + 2)
+    mass[0] = 0.25 * seg * rho + 0.5 * p["terminal_mass_kg"]
+    mass[1:-1] += 0.5 * rho * bars
+    mass[2:] += 0.5 * rho * bars
     dead_end_kg = 1.5 * 1.5 * rho  # each side's 1.5 m dead-end rope into the crosshead, 1.5 times as dense
     crosshead_kg = e["effective_mass_kg"] + 2.0 * 0.5 * dead_end_kg
     return LumpedArrestingGear(
-        float(wire_x_m), np.array([[wire_x_m, -l0, z], [wire_x_m, l0, z]], float), l0, k1,
-        p["axial_damping_N_s"] / side, pc["axial_stiffness_N"] / below, pc["axial_damping_N_s"] / below, mass,
+        float(l0), float(z), k1,
+        p["axial_damping_N_s"] / side, pc["axial_stiffness_N"] / bars, pc["axial_damping_N_s"] / bars, mass,
         crosshead_kg, np.array(xs, float), np.array(fs, float),
         np.array(cs, float), np.array(rs, float), ea_l, grid[1:].copy(), force[1:].copy(), c[1:].copy(),
         float(substep_s))
 
 
-def new_lumped_state() -> LumpedArrestState:
-    return LumpedArrestState(np.zeros((2, 3)), np.zeros((2, 3)), np.zeros(2), np.full(2, np.nan), np.zeros(2),
-                             np.zeros(1), np.zeros((2, 5)))
+def new_lumped_state(m: LumpedArrestingGear) -> LumpedArrestState:
+    n = m.mass.shape[0]
+    return LumpedArrestState(np.zeros((2, n)), np.zeros((2, n)), np.zeros(2), np.full(1, np.nan), np.zeros(2),
+                             np.zeros(2), np.zeros(2), np.zeros(1), np.zeros((2, 5)))
+
+
+@njit(cache=True)
+def _to_sheave(m, st, s, throat):
+    """Throat minus side s's deck sheave (frame) [m]."""
+    return throat[0] - st.wire_x[0], throat[1] - (2 * s - 1) * m.half_span_m, throat[2] - m.sheave_z_m
+
+
+@njit(cache=True)
+def lumped_engage(m, st, wire_x_m, throat):
+    """The wire at wire_x_m [m] caught with the throat at throat (3,) [m]: from here each side pays
+    out its length beyond this one."""
+    st.wire_x[0] = wire_x_m
+    for s in range(2):
+        d0, d1, d2 = _to_sheave(m, st, s, throat)
+        st.rest[s] = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
 
 
 @njit(cache=True)
@@ -141,19 +165,17 @@ def _engine(m, p, rate):
 @njit(cache=True)
 def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     """Advance by dt [s] with the throat at throat (3,) [m] moving at throat_vel (3,) [m/s];
-    force_out (3,) = the cables' pull on the throat [N] (mean over the step)."""
+    force_out (3,) = the cables' pull on the throat [N] (mean over the step; zero before engagement)."""
     for i in range(3):
         force_out[i] = 0.0
-    st.tension[0] = 0.0
-    st.tension[1] = 0.0
-    if math.isnan(st.rest[0]):
-        if throat[0] <= m.wire_x_m:
-            return
-        st.rest[0] = m.half_span_m + throat[1]
-        st.rest[1] = m.half_span_m - throat[1]
+    for s in range(2):
+        st.tension[s] = 0.0
+        st.purchase[s] = 0.0
+    if math.isnan(st.wire_x[0]):
+        return
     w = st.work
     for s in range(2):
-        d0, d1, d2 = throat[0] - m.sheaves[s, 0], throat[1] - m.sheaves[s, 1], throat[2] - m.sheaves[s, 2]
+        d0, d1, d2 = _to_sheave(m, st, s, throat)
         ln = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         w[s, 0] = ln - st.rest[s]
         w[s, 1] = (d0 * throat_vel[0] + d1 * throat_vel[1] + d2 * throat_vel[2]) / ln
@@ -162,25 +184,33 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     h = dt / n
     u, v, x = st.u, st.v, st.crosshead
     engine_mean = 0.0
+    last = m.mass.shape[0] - 1
     for _ in range(n):
         pull = 0.0
         for s in range(2):
-            e1 = w[s, 0] - u[s, 0]
-            t1 = max(0.0, m.k1 * e1 + m.c1 * (w[s, 1] - v[s, 0])) if e1 > 0.0 else 0.0
-            f_sheave = _damper(m, 0, u[s, 0] - u[s, 1], v[s, 0] - v[s, 1])
-            e3 = u[s, 1] - u[s, 2]
-            t3 = max(0.0, m.k3 * e3 + m.c3 * (v[s, 1] - v[s, 2])) if e3 > 0.0 else 0.0
-            f_anchor = _damper(m, 1, u[s, 2] - x[0], v[s, 2] - x[1])
-            v[s, 0] += h * (t1 - f_sheave) / m.mass[0]
-            v[s, 1] += h * (f_sheave - t3) / m.mass[1]
-            v[s, 2] += h * (t3 - f_anchor) / m.mass[2]
+            us, vs = u[s], v[s]
+            e1 = w[s, 0] - us[0]
+            t1 = max(0.0, m.k1 * e1 + m.c1 * (w[s, 1] - vs[0])) if e1 > 0.0 else 0.0
+            f_sheave = _damper(m, 0, us[0] - us[1], vs[0] - vs[1])
+            f_anchor = _damper(m, 1, us[last] - x[0], vs[last] - x[1])
+            # Velocities first (symplectic Euler): each node's net pull from its two neighbours.
+            vs[0] += h * (t1 - f_sheave) / m.mass[0]
+            ahead = f_sheave
+            for j in range(1, last):
+                e = us[j] - us[j + 1]
+                tb = max(0.0, m.bar_k[j - 1] * e + m.bar_c[j - 1] * (vs[j] - vs[j + 1])) if e > 0.0 else 0.0
+                if j == 1:
+                    st.purchase[s] += tb / n
+                vs[j] += h * (ahead - tb) / m.mass[j]
+                ahead = tb
+            vs[last] += h * (ahead - f_anchor) / m.mass[last]
             pull += f_anchor
             st.tension[s] += t1 / n
         fe = _engine(m, x[0], x[1])
         engine_mean += fe / n
         x[1] += h * (pull - fe) / m.crosshead_kg
         for s in range(2):
-            for j in range(3):
+            for j in range(last + 1):
                 u[s, j] += h * v[s, j]
         x[0] += h * x[1]
         if x[0] < 0.0:  # the battery stop
@@ -193,10 +223,12 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
 
 
 @njit(cache=True)
-def lumped_arrest_run(m, st, throat, dts, forces, payout):
-    """lumped_arrest_step over a recorded throat path: throat (n, 6) position [m] and velocity
-    [m/s], dts (n,) [s] the step ending at each row (the first row only starts the run) ->
-    forces (n, 3) [N], payout (n,) [m]."""
+def lumped_arrest_run(m, st, wire_x_m, throat, dts, forces, payout):
+    """lumped_arrest_step over a recorded throat path, the wire at wire_x_m [m] caught where the
+    throat crosses it: throat (n, 6) position [m] and velocity [m/s], dts (n,) [s] the step ending
+    at each row (the first row only starts the run) -> forces (n, 3) [N], payout (n,) [m]."""
     for k in range(1, throat.shape[0]):
+        if math.isnan(st.wire_x[0]) and throat[k, 0] > wire_x_m:
+            lumped_engage(m, st, wire_x_m, throat[k, :3])
         lumped_arrest_step(m, st, throat[k, :3], throat[k, 3:], dts[k], forces[k])
         payout[k] = st.crosshead[0]

@@ -1,0 +1,160 @@
+"""The arresting hook as a rigid bar swinging in pitch about its pivot (the full-order hook,
+fullorder/components/hook.py, without its flexibility and lateral swing): the hold-down damper's
+moment and its down stop at the deployed angle, the point's penalty contact with the deck (the
+full-order contact law), the hook's weight, and the cables' pull on the throat. No fitted parameter.
+
+The hook's angle theta [rad] is measured below the body's aft axis in the body's x-z plane
+(rotation about body +y, so theta grows as the hook swings down); a point at distance l along it
+sits at pivot_b + l (-cos theta, 0, sin theta). Over a frame the airframe's motion is taken as
+rigid at its frame-start state and the cables' pull as that of the last frame; the hook steps by
+symplectic Euler at SUBSTEP_S. What it puts on the airframe (frame mean): the pull and the deck's
+force through the pivot, and the hold-down damper's reaction moment. The hook's mass rides with the
+airframe's (the airframe carries it).
+
+Frame: the landing-area frame (z down, deck at z = 0).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+SUBSTEP_S = 1.0e-4
+
+
+class LumpedHook(NamedTuple):
+    """Frozen."""
+    pivot_b: np.ndarray        # (3,) m, body frame from the CG
+    throat_m: float            # pivot to throat
+    point_m: float             # pivot to point
+    deployed_rad: float        # the down stop
+    inertia_kg_m2: float       # about the pivot's pitch axis
+    first_moment_kg_m: float   # mass times the distance from the pivot to the hook's centre of mass
+    hold_preload_N_m: float
+    hold_stiffness_N_m_rad: float
+    hold_damping_N_m_s: float
+    stop_stiffness_N_m_rad: float
+    deck_stiffness_N_m: float
+    deck_damping_N_s_m2: float  # Hunt-Crossley: c delta d(delta)/dt
+    deck_friction: float
+    gravity_mps2: float
+    substep_s: float
+
+
+class LumpedHookState(NamedTuple):
+    """Mutable, preallocated."""
+    angle: np.ndarray      # (2,) theta [rad], its rate [rad/s]
+    throat: np.ndarray     # (6,) the throat's position [m] and velocity [m/s], frame
+    point: np.ndarray      # (6,) the point's
+    wrench: np.ndarray     # (6,) on the airframe, frame: force [N], moment about the CG [N m]; frame mean
+    deck_N: np.ndarray     # (1,) the deck's normal force on the point, frame mean
+
+
+def lumped_hook(setup) -> LumpedHook:
+    """The hook of an arrest setup (fullorder.arrest.ArrestSetup): geometry from the aircraft's hook
+    table, hold-down and contact from hook.toml, mass and inertia from the full-order hook's nodes."""
+    from fullorder.arrest import BodyState, build_model
+
+    ah, h = setup.aircraft["hook"], setup.hook
+    pose = BodyState(np.zeros(3), np.zeros(3), np.eye(3), np.zeros(3))
+    built = build_model(setup, pose, -1, 0.0, True, parts=("hook",))
+    fe = built.model
+    pivot = np.asarray(ah["pivot_m"], float)
+    lo, hi = built.node_ranges["hook"]
+    inertia = first = 0.0
+    for k in range(lo, hi):
+        d = fe.dof[k]
+        if d[0] < 0:
+            continue
+        r = fe.x0[k] - pivot
+        m = fe.mass[d[0]]
+        inertia += m * (r[0] ** 2 + r[2] ** 2) + (fe.mass[d[4]] if d[4] >= 0 else 0.0)
+        first += m * math.hypot(r[0], r[2])
+    hd, con = h["hold_down"], h["contact"]
+    return LumpedHook(pivot, ah["length_m"] - h["geometry"]["throat_from_point_m"], float(ah["length_m"]),
+                      math.radians(ah["deployed_angle_deg"]), inertia, first, hd["preload_N_m"],
+                      hd["stiffness_N_m_rad"], hd["damping_N_m_s"], hd["stop_stiffness_N_m_rad"],
+                      con["deck_stiffness_N_m"], con["deck_damping_N_s_m2"], con["deck_friction"],
+                      float(fe.gravity[2]), SUBSTEP_S)
+
+
+def new_hook_state(m: LumpedHook) -> LumpedHookState:
+    return LumpedHookState(np.array([m.deployed_rad, 0.0]), np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(1))
+
+
+@njit(cache=True)
+def _hook_point(m, x, r, theta, rate, length, tau, out):
+    """Position and velocity (frame) of the point `length` [m] along the hook at theta, swinging at
+    rate [rad/s], on the airframe x (13, rom/features layout) with attitude r moved on by tau [s] at
+    its velocity -> out (6,)."""
+    c, s = math.cos(theta), math.sin(theta)
+    b0, b1, b2 = m.pivot_b[0] - length * c, m.pivot_b[1], m.pivot_b[2] + length * s  # body frame
+    e0, e2 = length * s * rate, length * c * rate  # its velocity from the swing, body frame
+    wx, wy, wz = x[10], x[11], x[12]  # body rates
+    v0, v1, v2 = e0 + wy * b2 - wz * b1, wz * b0 - wx * b2, e2 + wx * b1 - wy * b0
+    for i in range(3):
+        out[i] = x[i] + tau * x[3 + i] + r[i, 0] * b0 + r[i, 1] * b1 + r[i, 2] * b2
+        out[3 + i] = x[3 + i] + r[i, 0] * v0 + r[i, 1] * v1 + r[i, 2] * v2
+
+
+@njit(cache=True)
+def lumped_hook_step(m, st, x, r, pull, dt):
+    """Advance the hook by dt [s] on the airframe x (13) with attitude r (body -> frame) under the
+    cables' pull (3,) [N, frame] on the throat: st.wrench, st.deck_N (frame means), and st.throat,
+    st.point at the step's end."""
+    # The pull and gravity in the body frame (the pull held over the step).
+    px = r[0, 0] * pull[0] + r[1, 0] * pull[1] + r[2, 0] * pull[2]
+    pz = r[0, 2] * pull[0] + r[1, 2] * pull[1] + r[2, 2] * pull[2]
+    gx, gz = r[2, 0] * m.gravity_mps2, r[2, 2] * m.gravity_mps2
+    n = max(1, int(round(dt / m.substep_s)))
+    h = dt / n
+    w = st.wrench
+    for i in range(6):
+        w[i] = 0.0
+    st.deck_N[0] = 0.0
+    th, om = st.angle[0], st.angle[1]
+    pt = st.point
+    for k in range(n):
+        c, s = math.cos(th), math.sin(th)
+        q = m.throat_m * (s * px + c * pz) + m.first_moment_kg_m * (s * gx + c * gz)
+        hold = m.hold_preload_N_m + m.hold_stiffness_N_m_rad * (m.deployed_rad - th) - m.hold_damping_N_m_s * om
+        if th > m.deployed_rad:
+            hold -= m.stop_stiffness_N_m_rad * (th - m.deployed_rad)
+        _hook_point(m, x, r, th, om, m.point_m, k * h, pt)
+        if pt[2] > 0.0:  # the point in the deck: its normal force (up, -z) and friction against its slide
+            nrm = max(0.0, m.deck_stiffness_N_m * pt[2] + m.deck_damping_N_s_m2 * pt[2] * pt[5])
+            slide = math.sqrt(pt[3] * pt[3] + pt[4] * pt[4] + 0.05 * 0.05)
+            fx, fy, fz = -m.deck_friction * nrm * pt[3] / slide, -m.deck_friction * nrm * pt[4] / slide, -nrm
+            fdx = r[0, 0] * fx + r[1, 0] * fy + r[2, 0] * fz  # body frame
+            fdz = r[0, 2] * fx + r[1, 2] * fy + r[2, 2] * fz
+            q += m.point_m * (s * fdx + c * fdz)
+            st.deck_N[0] += nrm / n
+            w[0] += fx / n
+            w[1] += fy / n
+            w[2] += fz / n
+        # The hold-down's reaction on the airframe: -hold about body y, in the frame.
+        for i in range(3):
+            w[3 + i] -= r[i, 1] * hold / n
+        om += h * (q + hold) / m.inertia_kg_m2
+        th += h * om
+    st.angle[0], st.angle[1] = th, om
+    for i in range(3):
+        w[i] += pull[i]
+    # The forces through the pivot: their moment about the CG.
+    pb = m.pivot_b
+    ax = r[0, 0] * pb[0] + r[0, 1] * pb[1] + r[0, 2] * pb[2]
+    ay = r[1, 0] * pb[0] + r[1, 1] * pb[1] + r[1, 2] * pb[2]
+    az = r[2, 0] * pb[0] + r[2, 1] * pb[1] + r[2, 2] * pb[2]
+    w[3] += ay * w[2] - az * w[1]
+    w[4] += az * w[0] - ax * w[2]
+    w[5] += ax * w[1] - ay * w[0]
+    _hook_point(m, x, r, th, om, m.point_m, dt, st.point)
+
+
+@njit(cache=True)
+def hook_throat(m, st, x, r):
+    """st.throat: the throat's position and velocity (frame) on the airframe x with attitude r."""
+    _hook_point(m, x, r, st.angle[0], st.angle[1], m.throat_m, 0.0, st.throat)
