@@ -98,7 +98,8 @@ def _trap_text(s: dict) -> str:
             f"NOT stopped within the time limit ({s['stopping_distance_m']:.1f} m travelled)")
     lo, hi = s["vertical_accel_range_mps2"]
     rom = s.get("rom")
-    model = (f"{rom['kind']} ROM {rom['artifact']}" if rom else f"{s['coupling']} full-order model, {s['dofs']} dofs")
+    model = (f"ROM {rom['artifact']}: gears {rom['components']['gears']}, arresting gear and hook lumped full-order, "
+             f"hook stress neural" if rom else f"{s['coupling']} full-order model, {s['dofs']} dofs")
     energy = ("" if s["energy_balance_error"] is None else
               f"; energy balance error {100 * s['energy_balance_error']:.3f} %")
     env = ""
@@ -370,7 +371,7 @@ def _bench_rom(args) -> int:
     cfg = _load(args)
     out = bench_rom(cfg, load_rom(args.rom, cfg))
     _emit(args, out, (
-        f"ground ROMs ({out['kind']}), one {out['frame_s'] * 1e3:g} ms frame of all four components, {out['frames']} "
+        f"ground ROMs, one {out['frame_s'] * 1e3:g} ms frame of all four components, {out['frames']} "
         f"frames: median {out['frame_us_median']:.2f} us, p99 {out['frame_us_p99']:.2f} us (compiled loop: "
         f"{out['frame_us_compiled']:.2f} us)\n"
         f"  the same trap ({out['case']}): full-order {out['fullorder_wall_s']:.1f} s, ROM {out['rom_wall_s']:.3f} s: "

@@ -10,10 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
-from rom.artifact import Artifact
+from rom.artifact import Artifact, ArtifactError
 from rom.runtime import GroundRom, ground_frame, ground_frames, load_ground_rom, new_ground_state
 
-from .config import Config
+from .config import Config, ConfigError
 
 WARM_UP_S = 1.0  # s of the full-order trap run untimed before the timed one
 DEFAULT_ROM = Path(__file__).resolve().parent / "config" / "data" / "ground_rom.h5"
@@ -30,7 +30,8 @@ class LoadedRom:
         return {"kind": self.artifact.kind, "artifact": self.path, "model_hash_match": self.model_hash_match,
                 "trained_on": self.artifact.meta["provenance"]["dataset"],
                 "components": {"gears": "neural" if self.model.neural_gears else "lumped full-order",
-                               "arresting gear": "lumped full-order", "hook diagnostics": "neural"}}
+                               "arresting gear": "lumped full-order", "hook": "lumped full-order",
+                               "hook stress": "neural"}}
 
 
 def load_rom(path, cfg: Config, neural_gears: bool = False) -> LoadedRom:
@@ -39,7 +40,12 @@ def load_rom(path, cfg: Config, neural_gears: bool = False) -> LoadedRom:
     from .scenario.arrest import arrest_setup
 
     p = DEFAULT_ROM if path is None else Path(path)
-    model, art = load_ground_rom(p, arrest_setup(cfg), neural_gears)
+    try:
+        model, art = load_ground_rom(p, arrest_setup(cfg), neural_gears)
+    except ArtifactError:
+        raise
+    except ValueError as exc:  # geometry or parameters the full-order builders reject
+        raise ConfigError(f"full-order model (the ROM backend builds its lumped gears and hook from it): {exc}") from None
     return LoadedRom(model, art, str(p), art.meta["provenance"]["model_hash"] == cfg.digest())
 
 
@@ -99,7 +105,8 @@ def bench_rom(cfg: Config, rom: LoadedRom, repeats: int = 3) -> dict:
         run_trap_rom(cfg, handover, rom.model)
         rom_walls.append(time.perf_counter() - t0)
     rom_wall = statistics.median(rom_walls)
-    return {"benchmark": "rom", "kind": rom.artifact.kind, "artifact": rom.path, "frame_s": ROM_FRAME_S,
+    return {"benchmark": "rom", "kind": rom.artifact.kind, "components": rom.describe()["components"],
+            "artifact": rom.path, "frame_s": ROM_FRAME_S,
             "frames": int(us.size), "frame_us_median": float(np.median(us)), "frame_us_p99": float(np.percentile(us, 99)),
             "frame_us_compiled": float(statistics.median(compiled)) / 1e3, "case": "scenario arrest",
             "fullorder_wall_s": fom_wall, "rom_wall_s": rom_wall, "speedup_vs_fullorder": fom_wall / rom_wall}

@@ -135,19 +135,27 @@ def ground_rom_from_artifact(art: Artifact, setup, neural_gears: bool = False) -
                      np.array(geo.throat_b, float), np.array(geo.wires_x_m, float), geo.sheave_half_span_m,
                      np.array([env["nose"][0], env["main"][0]]), np.array([env["nose"][1], env["main"][1]]),
                      env["arrest"][0], env["arrest"][1], float(art.components["arrest"]["x_min"][PAST_WIRE]),
-                     lumped_arresting_gear(setup.arresting_gear), lumped_hook(setup), _landing_gears(setup),
+                     lumped_arresting_gear(setup.arresting_gear), _hook(setup), _landing_gears(setup),
                      bool(neural_gears))
 
 
-_GEARS: dict[str, LumpedLandingGears] = {}  # configuration digest -> lumped_landing_gears
+_BUILT: dict[tuple, object] = {}  # (builder, its configuration) -> lumped gears or hook
+
+
+def _built(builder, setup, *tables):
+    """builder(setup), built once per configuration of the named tables (a few ms each)."""
+    key = (builder.__name__, json.dumps(tables, sort_keys=True, default=str))
+    if key not in _BUILT:
+        _BUILT[key] = builder(setup)
+    return _BUILT[key]
 
 
 def _landing_gears(setup) -> LumpedLandingGears:
-    """The lumped gears of a setup, built once per gear configuration (a few ms)."""
-    key = json.dumps([setup.landing_gear, setup.aircraft["gear"]], sort_keys=True, default=str)
-    if key not in _GEARS:
-        _GEARS[key] = lumped_landing_gears(setup)
-    return _GEARS[key]
+    return _built(lumped_landing_gears, setup, setup.landing_gear, setup.aircraft["gear"])
+
+
+def _hook(setup) -> LumpedHook:
+    return _built(lumped_hook, setup, setup.hook, setup.aircraft["hook"])
 
 
 def for_case(model: GroundRom, setup, yaw0_rad: float) -> GroundRom:
@@ -157,7 +165,7 @@ def for_case(model: GroundRom, setup, yaw0_rad: float) -> GroundRom:
     axis = np.tile([math.cos(yaw0_rad), math.sin(yaw0_rad), 0.0], (gears.tires.roll_axis.shape[0], 1))
     gears = gears._replace(tires=gears.tires._replace(roll_axis=axis))
     return model._replace(arresting_gear=lumped_arresting_gear(setup.arresting_gear), landing_gears=gears,
-                          hook=lumped_hook(setup))
+                          hook=_hook(setup))
 
 
 def load_ground_rom(path, setup, neural_gears: bool = False) -> tuple[GroundRom, Artifact]:

@@ -132,3 +132,44 @@ def test_the_lumped_gears_are_the_full_order_gears_on_a_prescribed_touchdown():
         assert ref > 1.5e4, name  # every gear took load: nose 19 kN, mains 63 and 92 kN
         assert loads[:, g, 0].max() == pytest.approx(ref, rel=0.01), name
         assert loads[:, g, 3].max() == pytest.approx(fom.log[:, COL[f"{name}_stroke_m"]].max(), rel=0.01), name
+
+
+def _hook_frames(m, st, pull, n, x=None):
+    """n frames of the hook on an airframe at rest, level, 3 m above the deck, under a steady pull."""
+    from rom.lumped.hook import lumped_hook_step
+
+    if x is None:
+        x = np.zeros(13)
+        x[2], x[6] = -3.0, 1.0
+    for _ in range(n):
+        lumped_hook_step(m, st, x, np.eye(3), pull, FRAME_S)
+    return x
+
+
+def test_a_hook_in_the_air_rests_on_its_stop_and_a_pulled_hook_lines_up_with_its_pull():
+    from hil.scenario.arrest import arrest_setup
+    from rom.lumped.hook import lumped_hook, new_hook_state
+
+    m = lumped_hook(arrest_setup(load_config()))
+    st = new_hook_state(m)
+    _hook_frames(m, st, np.zeros(3), 2000)
+    # Hold-down preload and weight against the stop: a deflection of (preload + weight moment) / stop.
+    weight = m.first_moment_kg_m * m.gravity_mps2 * np.cos(m.deployed_rad)
+    assert st.angle[0] - m.deployed_rad == pytest.approx((m.hold_preload_N_m + weight) / m.stop_stiffness_N_m_rad,
+                                                        rel=0.02)
+    assert abs(st.angle[1]) < 1e-6
+    # 200 kN aft and 10 deg down: the hook swings up into the pull's line, short of it by the
+    # hold-down's and the weight's moment over the pull's lever.
+    angle = np.radians(10.0)
+    pull = 2.0e5 * np.array([-np.cos(angle), 0.0, np.sin(angle)])
+    _hook_frames(m, st, pull, 3000)
+    assert st.angle[0] == pytest.approx(angle, abs=0.02)
+    lever = 2.0e5 * m.throat_m
+    hold = m.hold_preload_N_m + m.hold_stiffness_N_m_rad * (m.deployed_rad - st.angle[0])
+    c, s = np.cos(st.angle[0]), np.sin(st.angle[0])
+    balance = m.throat_m * (s * pull[0] + c * pull[2]) + m.first_moment_kg_m * m.gravity_mps2 * c + hold
+    assert abs(balance) < 1e-3 * lever
+    # The airframe gets the pull at the pivot and the hold-down's reaction: no other moment.
+    w, arm = st.wrench, m.pivot_b
+    np.testing.assert_allclose(w[:3], pull, rtol=1e-12)
+    np.testing.assert_allclose(w[3:], np.cross(arm, pull) - np.array([0.0, hold, 0.0]), rtol=0, atol=1e-6 * lever)

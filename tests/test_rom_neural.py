@@ -201,7 +201,7 @@ def test_geometric_payout_is_the_rigid_pendant_payout_and_its_rate_the_derivativ
 def test_a_wire_is_caught_where_the_throat_crosses_it_on_the_deck_and_pulls_through_the_pivot():
     """Wire 1 (10 m) crossed with the deployed throat 0.3 m above the deck is flown over; wire 2
     (22 m) crossed with it on the deck is caught there. The cables then pull the throat aft and the
-    hook passes the pull to the airframe at its pivot (no moment about the pivot)."""
+    hook passes the pull to the airframe at its pivot."""
     rom = ground_rom_from_artifact(_artifact(), SETUP)
     st = new_ground_state(rom, 0.0, 14000.0)
     x, r = _airframe(vx=60.0, depth=-2.5)  # throat 5.3 m behind and 2.2 m below the CG
@@ -210,7 +210,7 @@ def test_a_wire_is_caught_where_the_throat_crosses_it_on_the_deck_and_pulls_thro
         x[0] = cg_x
         ground_frame(rom, st, k * 1e-3, x, r)
         k += 1
-    assert st.engaged[0] == 0 and st.next_wire[0] == 1 and not st.component_wrench[3].any()
+    assert st.engaged[0] == 0 and st.next_wire[0] == 1 and not st.component_wrench[3, :3].any()  # no pull, no deck
     x[2] = -2.2  # the throat on the deck
     for cg_x in np.arange(22.0, 27.3, 0.06):
         x[0] = cg_x
@@ -225,7 +225,9 @@ def test_a_wire_is_caught_where_the_throat_crosses_it_on_the_deck_and_pulls_thro
         ground_frame(rom, st, (k + j) * 1e-3, x, r)
     w = st.component_wrench[3]
     assert w[0] < -1e4 and st.diag[DIAG["hook_load_N"]] == pytest.approx(np.linalg.norm(w[:3]))
-    np.testing.assert_allclose(w[3:], np.cross(r @ np.array(GEOMETRY.pivot_b), w[:3]), rtol=1e-12, atol=1e-6)
+    # Through the pivot: about it, only the hold-down damper's reaction (pitch) is left in a centred pull.
+    about_pivot = w[3:] - np.cross(r @ np.array(GEOMETRY.pivot_b), w[:3])
+    assert abs(about_pivot[0]) < 1e-6 * np.linalg.norm(w[3:]) and abs(about_pivot[2]) < 1e-6 * np.linalg.norm(w[3:])
     assert st.diag[DIAG["payout_m"]] > 0.0
 
 

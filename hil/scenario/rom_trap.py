@@ -191,7 +191,10 @@ def trap_setup(cfg: Config, handover: Handover, rom) -> TrapSetup:
     rest = af.inertia - inertia
     af = af._replace(mass=af.mass - mass, inertia=rest, inertia_inv=np.linalg.inv(rest))
     yaw0 = math.atan2(handover.pose.attitude[1, 0], handover.pose.attitude[0, 0])
-    rom = for_case(rom, arrest_setup(cfg), yaw0)
+    try:
+        rom = for_case(rom, arrest_setup(cfg), yaw0)
+    except ValueError as exc:  # geometry or parameters the full-order builders reject
+        raise ConfigError(f"full-order model (the ROM backend builds its lumped gears and hook from it): {exc}") from None
     ground = new_ground_state(rom, yaw0, cfg.arresting_gear["engine"]["weight_setting_kg"])
     return TrapSetup(rom, af, flight.x.copy(), ground, np.asarray(handover.surfaces, float), np.asarray(flight.wind, float),
                      float(handover.thrust_N), float(cfg.scenario["arrest"]["throttle"]))

@@ -8,7 +8,9 @@ The hook's angle theta [rad] is measured below the body's aft axis in the body's
 sits at pivot_b + l (-cos theta, 0, sin theta). Over a frame the airframe's motion is taken as
 rigid at its frame-start state and the cables' pull as that of the last frame; the hook steps by
 symplectic Euler at SUBSTEP_S. What it puts on the airframe (frame mean): the pull and the deck's
-force through the pivot, and the hold-down damper's reaction moment. The hook's mass rides with the
+force through the pivot, the hold-down damper's reaction moment, and the roll and yaw moments of
+their lateral part about the pivot, which acts at the yoke: beyond it the hook swings sideways on
+its lateral hinge (the full-order centring spring is soft) until the load passes through the hinge. The hook's mass rides with the
 airframe's (the airframe carries it).
 
 Frame: the landing-area frame (z down, deck at z = 0).
@@ -30,6 +32,7 @@ class LumpedHook(NamedTuple):
     pivot_b: np.ndarray        # (3,) m, body frame from the CG
     throat_m: float            # pivot to throat
     point_m: float             # pivot to point
+    yoke_m: float              # pivot to the lateral hinge (the yoke)
     deployed_rad: float        # the down stop
     inertia_kg_m2: float       # about the pivot's pitch axis
     first_moment_kg_m: float   # mass times the distance from the pivot to the hook's centre of mass
@@ -75,6 +78,7 @@ def lumped_hook(setup) -> LumpedHook:
         first += m * math.hypot(r[0], r[2])
     hd, con = h["hold_down"], h["contact"]
     return LumpedHook(pivot, ah["length_m"] - h["geometry"]["throat_from_point_m"], float(ah["length_m"]),
+                      float(h["geometry"]["y_frame_length_m"]),
                       math.radians(ah["deployed_angle_deg"]), inertia, first, hd["preload_N_m"],
                       hd["stiffness_N_m_rad"], hd["damping_N_m_s"], hd["stop_stiffness_N_m_rad"],
                       con["deck_stiffness_N_m"], con["deck_damping_N_s_m2"], con["deck_friction"],
@@ -151,6 +155,11 @@ def lumped_hook_step(m, st, x, r, pull, dt):
     w[3] += ay * w[2] - az * w[1]
     w[4] += az * w[0] - ax * w[2]
     w[5] += ax * w[1] - ay * w[0]
+    # The lateral load at the yoke: body-frame moment (-l sin theta, 0, -l cos theta) F_y about the pivot.
+    fy = r[0, 1] * w[0] + r[1, 1] * w[1] + r[2, 1] * w[2]
+    mx, mz = -m.yoke_m * math.sin(th) * fy, -m.yoke_m * math.cos(th) * fy
+    for i in range(3):
+        w[3 + i] += r[i, 0] * mx + r[i, 2] * mz
     _hook_point(m, x, r, th, om, m.point_m, dt, st.point)
 
 
