@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 
 from rom.artifact import Artifact, ArtifactError
-from rom.runtime import GroundRom, ground_frame, ground_frames, load_ground_rom, new_ground_state
+from rom.handle import new_handle
+from rom.runtime import GroundRom, ground_frames, handle_frame, load_ground_rom, new_ground_state
 
 from .config import Config, ConfigError
 
@@ -60,8 +61,8 @@ def _recorded_inputs(cfg: Config, rom: LoadedRom):
 
 
 def bench_rom(cfg: Config, rom: LoadedRom, repeats: int = 3) -> dict:
-    """One frame of every ground ROM: per-frame wall time called from Python (what a Python loop
-    pays) and in a compiled loop; and the whole `--scenario arrest` trap with the full-order model
+    """One frame of every ground ROM: per-frame wall time called from Python on a handle (what a
+    Python loop pays) and in a compiled loop; and the whole `--scenario arrest` trap with the full-order model
     (partitioned) against the ROM, same machine, same run."""
     from fullorder.arrest import COL
     from scipy.spatial.transform import Rotation
@@ -80,10 +81,10 @@ def bench_rom(cfg: Config, rom: LoadedRom, repeats: int = 3) -> dict:
     yaw0 = float(np.arctan2(rs[0, 1, 0], rs[0, 0, 0]))
     per_frame = []
     for _ in range(repeats):
-        st = new_ground_state(rom.model, yaw0, setting)
+        h = new_handle(rom.model, new_ground_state(rom.model, yaw0, setting))
         for k in range(ts.size):
             t0 = time.perf_counter_ns()
-            ground_frame(rom.model, st, ts[k], xs[k], rs[k])
+            handle_frame(h, ts[k], xs[k], rs[k])
             per_frame.append(time.perf_counter_ns() - t0)
     wrenches = np.zeros((ts.size, 6))
     compiled = []

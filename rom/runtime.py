@@ -328,6 +328,12 @@ def envelope_report(st: GroundState, t_s: float | None = None) -> dict:
 
 
 @njit(cache=True)
+def handle_frame(h, t, x, r):
+    """ground_frame on a rom.handle Handle of (GroundRom, GroundState): the per-frame call from Python."""
+    ground_frame(h.model, h.state, t, x, r)
+
+
+@njit(cache=True)
 def ground_frames(model, st, ts, xs, rs, wrenches):
     """ground_frame over recorded frames (ts (n,), xs (n, 13), rs (n, 3, 3)) -> wrenches (n, 6)."""
     for k in range(ts.shape[0]):

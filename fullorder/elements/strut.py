@@ -40,14 +40,15 @@ def strut_force(sg, k, pos, vel, qn, w, q, out, diag):
     """Strut k of the group sg (model.struts): force on the body out[0:3], moment on the body out[3:6],
     force on the axle out[6:9] (the order of the stacked positions: body x, body rotation increment,
     axle x) from the positions and rates. Returns (energy, power)."""
+    off, ax = sg.offset[k], sg.axis[k]  # bound once: each access of a group's array counts a reference
     rot_exp(pos[3], pos[4], pos[5], w)
     matmul3(w, qn, q)
-    r0 = q[0, 0] * sg.offset[k, 0] + q[0, 1] * sg.offset[k, 1] + q[0, 2] * sg.offset[k, 2]
-    r1 = q[1, 0] * sg.offset[k, 0] + q[1, 1] * sg.offset[k, 1] + q[1, 2] * sg.offset[k, 2]
-    r2 = q[2, 0] * sg.offset[k, 0] + q[2, 1] * sg.offset[k, 1] + q[2, 2] * sg.offset[k, 2]
-    e0 = q[0, 0] * sg.axis[k, 0] + q[0, 1] * sg.axis[k, 1] + q[0, 2] * sg.axis[k, 2]
-    e1 = q[1, 0] * sg.axis[k, 0] + q[1, 1] * sg.axis[k, 1] + q[1, 2] * sg.axis[k, 2]
-    e2 = q[2, 0] * sg.axis[k, 0] + q[2, 1] * sg.axis[k, 1] + q[2, 2] * sg.axis[k, 2]
+    r0 = q[0, 0] * off[0] + q[0, 1] * off[1] + q[0, 2] * off[2]
+    r1 = q[1, 0] * off[0] + q[1, 1] * off[1] + q[1, 2] * off[2]
+    r2 = q[2, 0] * off[0] + q[2, 1] * off[1] + q[2, 2] * off[2]
+    e0 = q[0, 0] * ax[0] + q[0, 1] * ax[1] + q[0, 2] * ax[2]
+    e1 = q[1, 0] * ax[0] + q[1, 1] * ax[1] + q[1, 2] * ax[2]
+    e2 = q[2, 0] * ax[0] + q[2, 1] * ax[1] + q[2, 2] * ax[2]
     om0, om1, om2 = vel[3], vel[4], vel[5]
     d0, d1, d2 = pos[6] - pos[0] - r0, pos[7] - pos[1] - r1, pos[8] - pos[2] - r2
     # Velocity of the axle relative to the strut top, and the axis' rate omega x e.

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from rom.handle import new_handle
+
 from ..airframe.dynamics import airframe_wrench
 from ..airframe.rigid_body import QUAT, RATE, VEL
 from ..config import Config, ConfigError
@@ -91,6 +93,17 @@ def trap_step(rom, ground, af, surfaces, wind, x, thrust, throttle, dt, k, sc, s
     trap_truth(af, ground, x, surfaces, wind, thrust[0], t0 + t_since, t_since, r_ln, origin, ship_vel, sc, diag_cols,
                out)
     return code
+
+
+@njit(cache=True)
+def trap_step_handle(h, k, out):
+    """trap_step on a rom.handle Handle: model (rom, af, surfaces, wind, throttle, dt, stop_speed,
+    length_m, t0, r_ln, origin, ship_vel, diag_cols), state (ground, x, thrust, sc); one object to
+    unbox per frame instead of every array."""
+    rom, af, surfaces, wind, throttle, dt, stop_speed, length_m, t0, r_ln, origin, ship_vel, diag_cols = h.model
+    ground, x, thrust, sc = h.state
+    return trap_step(rom, ground, af, surfaces, wind, x, thrust, throttle, dt, k, sc, stop_speed, length_m, t0, r_ln,
+                     origin, ship_vel, diag_cols, out)
 
 
 @njit(cache=True, inline="always")
@@ -207,13 +220,15 @@ class HilPlant:
         a = self.cfg.scenario["arrest"]
         self.stop_speed, self.k_max = float(a["stop_speed_mps"]), int(round(a["time_limit_s"] / self.dt))
         self.length_m = float(self.cfg.carrier["deck"]["landing_area_length_m"])
+        su = self.setup
+        self.trap_handle = new_handle(
+            (su.rom, su.airframe, su.surfaces, su.wind, su.throttle, self.dt, self.stop_speed, self.length_m, self.t0,
+             self.r_ln, self.origin, self.ship_vel, self.diag_cols), (su.ground, su.x, self.thrust, self.sc))
         self.phase = TRAP
 
     def _trap(self) -> None:
         su = self.setup
-        code = trap_step(su.rom, su.ground, su.airframe, su.surfaces, su.wind, su.x, self.thrust, su.throttle,
-                         self.dt, self.k, self.sc, self.stop_speed, self.length_m, self.t0, self.r_ln, self.origin,
-                         self.ship_vel, self.diag_cols, self.truth)
+        code = trap_step_handle(self.trap_handle, self.k, self.truth)
         was_engaged = not math.isnan(self.sc.events[0])
         self.k += 1
         np.maximum(self.peaks, self.truth[_LOADS:_LOADS + 4], out=self.peaks)

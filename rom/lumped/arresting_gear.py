@@ -7,14 +7,17 @@ Per side s (port, starboard), along the cable from the throat to the engine:
          -[sheave damper]- node 1 -[purchase-cable bars, tension-only]- ... node n-1
          -[anchor damper]- crosshead,
 the n = segments + 1 nodes and their bars those of the full-order below-deck line (its taut 1.5 m
-dead end into the crosshead taken as rigid), the crosshead shared by both sides (its coordinate the payout per cable, as in the full-order model),
-against the engine F = F_acc(p) + c(p) (dp/dt)^2 (engine_table) and its battery stop at p = 0.
-The pendant does not slide through the throat (the full-order snapshots: 55 kN on one side against
-378 kN on the other in an off-centre trap), so each side pays out its own geometric length: the
-distance from the throat to its deck sheave less that distance when the throat crossed the wire
-line. The dampers are the full-order tables (damper_table) with quadratic damping, slower while they
-return. Explicit symplectic Euler at SUBSTEP_S; the tensions reported are their means over the frame
-(a tension-only contact resolved at the substep makes the last substep's value a biased sample).
+dead end into the crosshead taken as rigid), the crosshead shared by both sides (its coordinate the
+payout per cable, as in the full-order model), against the engine F = F_acc(p) + c(p) (dp/dt)^2
+(engine_table) and its battery stop at p = 0. The pendant does not slide through the throat (the
+full-order snapshots: 55 kN on one side against 378 kN on the other in an off-centre trap), so each
+side pays out its own geometric length: the distance from the throat to its deck sheave less that
+distance at engagement (lumped_engage: the wire caught, at the throat's place then). One model
+serves every wire of a carrier (they share the configuration). The dampers are the full-order
+tables (damper_table) with quadratic damping, slower while they return. Explicit symplectic Euler
+at SUBSTEP_S (on the held-out landings' throat paths the 10 Hz hook load is the same from 1e-4 to
+5e-4 s); the tensions reported are their means over the frame (a tension-only contact resolved at
+the substep makes the last substep's value a biased sample).
 
 Frame: the landing-area frame (x along the landing axis, y to starboard, z down).
 """
@@ -29,7 +32,7 @@ from numba import njit
 
 from fullorder.components.arresting_gear import damper_table, engine_table
 
-SUBSTEP_S = 1.0e-4
+SUBSTEP_S = 2.5e-4
 
 
 class LumpedArrestingGear(NamedTuple):

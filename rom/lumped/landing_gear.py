@@ -6,9 +6,10 @@ with the airframe's motion over the frame given. No fitted parameter.
 The gears-only model is built once per configuration at the identity pose, so its body-frame data
 stay in the body frame: the airframe's attitude R (body -> frame) is the body's rotation. Over a
 frame the airframe moves at its frame-start velocity and angular velocity; the axles and spins
-step by symplectic Euler at SUBSTEP_S (on the held-out landings' full-order airframe paths the
-tire peaks are the full-order ones to 0.1 % from 5e-5 s to 5e-4 s substeps). The wrench each gear puts on the airframe
-(force [N], moment about the CG [N m], frame) and its loads are means over the frame.
+step by symplectic Euler at SUBSTEP_S (driven by the held-out landings' full-order airframe paths,
+the tire peaks are the full-order ones to 0.1 % at every substep from 5e-5 to 5e-4 s). The wrench
+each gear puts on the airframe (force [N], moment about the CG [N m], frame) and its loads are
+means over the frame.
 
 Frame: the landing-area frame (z down, deck at z = 0, the deck plane at rest in it).
 """
@@ -94,7 +95,7 @@ def _start(m, st, x, r):
         st.spin[g] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def lumped_gears_step(m, st, x, r, dt):
     """Advance the gears by dt [s] under the airframe state x (13, rom/features layout) with
     attitude r (body -> frame): st.wrench and st.load are the means over the step."""
