@@ -14,7 +14,7 @@ from rom.artifact import Artifact, ArtifactError
 from rom.handle import new_handle
 from rom.runtime import GroundRom, ground_frames, handle_frame, load_ground_rom, new_ground_state
 
-from .config import Config, ConfigError
+from .config import Config
 
 WARM_UP_S = 1.0  # s of the full-order trap run untimed before the timed one
 DEFAULT_ROM = Path(__file__).resolve().parent / "config" / "data" / "ground_rom.h5"
@@ -39,6 +39,7 @@ def load_rom(path, cfg: Config, neural_gears: bool = False) -> LoadedRom:
     """The artifact at path (None: the shipped default) as a runtime model; neural_gears: its gear
     nets instead of the lumped gears."""
     from .scenario.arrest import arrest_setup
+    from .scenario.rom_trap import lumped_build_error
 
     p = DEFAULT_ROM if path is None else Path(path)
     try:
@@ -46,7 +47,7 @@ def load_rom(path, cfg: Config, neural_gears: bool = False) -> LoadedRom:
     except ArtifactError:
         raise
     except ValueError as exc:  # geometry or parameters the full-order builders reject
-        raise ConfigError(f"full-order model (the ROM backend builds its lumped gears and hook from it): {exc}") from None
+        raise lumped_build_error(exc) from None
     return LoadedRom(model, art, str(p), art.meta["provenance"]["model_hash"] == cfg.digest())
 
 

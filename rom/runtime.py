@@ -1,10 +1,11 @@
 """The ground-load ROMs at run time (torch-free, compiled, allocation-free): one frame of every
 component together, from the airframe's state to the ground wrench on it.
 
-`load_ground_rom(path, arresting_gear)` reads an artifact into a frozen GroundRom (nets, geometry,
-envelope, and the lumped arresting gear of the given configuration: `with_arresting_gear` swaps
-it for a case's) and `new_ground_state` preallocates its mutable state; `ground_frame(model, state,
-t, x, r)` is the frame, FRAME_S long. Frame and state layout: rom/features.py.
+`load_ground_rom(path, setup, neural_gears)` reads an artifact into a frozen GroundRom (nets,
+geometry, envelope, and the lumped components of the full-order setup; `for_case` swaps them for a
+case's) and `new_ground_state` preallocates its mutable state; `ground_frame(model, state, t, x, r)`
+is the frame, FRAME_S long (`handle_frame` the same on a rom.handle Handle, for calls from Python).
+Frame and state layout: rom/features.py.
 
 The gears are the full-order gears stepped on their own (rom/lumped/landing_gear.py; the
 artifact's gear nets with neural_gears). The arrest's loads are physics too: the lumped arresting
@@ -20,8 +21,8 @@ held at that farthest distance.
 
 Envelope monitor: a net's feature outside the range seen in training (widened by ENVELOPE_MARGIN of
 that range) counts an out-of-envelope frame for its component (the lumped components are the
-full-order laws and do not extrapolate: the lumped gears count none); the first one's time and feature are
-kept, so the run can say where it extrapolated.
+full-order laws and do not extrapolate: the lumped gears count none); the first one's time and
+feature are kept, so the run can say where it extrapolated.
 """
 
 from __future__ import annotations
@@ -180,7 +181,8 @@ def new_ground_state(model: GroundRom, yaw0_rad: float, weight_setting_kg: float
                        np.zeros(len(DIAGNOSTICS)), np.full(1, -2, np.int64), np.full(1, -1, np.int64),
                        np.zeros(1, np.int64), np.zeros(6), np.zeros(3), new_hook_state(model.hook),
                        new_lumped_state(model.arresting_gear), new_gear_state(), np.array([yaw0_rad]),
-                       np.array([weight_setting_kg]), np.zeros(4, np.int64), np.full(4, np.nan), np.full(4, -1, np.int64))
+                       np.array([weight_setting_kg]), np.zeros(4, np.int64), np.full(4, np.nan),
+                       np.full(4, -1, np.int64))
 
 
 @njit(cache=True)

@@ -184,6 +184,11 @@ class TrapSetup(NamedTuple):
     throttle: float
 
 
+def lumped_build_error(exc: ValueError) -> ConfigError:
+    """The configuration error of a full-order builder's refusal while building the lumped components."""
+    return ConfigError(f"full-order model (the ROM backend builds its lumped gears and hook from it): {exc}")
+
+
 def trap_setup(cfg: Config, handover: Handover, rom) -> TrapSetup:
     af = build_airframe(cfg)
     flight = FlightModelLoads(af, handover, cfg.scenario["arrest"]["throttle"])
@@ -194,9 +199,10 @@ def trap_setup(cfg: Config, handover: Handover, rom) -> TrapSetup:
     try:
         rom = for_case(rom, arrest_setup(cfg), yaw0)
     except ValueError as exc:  # geometry or parameters the full-order builders reject
-        raise ConfigError(f"full-order model (the ROM backend builds its lumped gears and hook from it): {exc}") from None
+        raise lumped_build_error(exc) from None
     ground = new_ground_state(rom, yaw0, cfg.arresting_gear["engine"]["weight_setting_kg"])
-    return TrapSetup(rom, af, flight.x.copy(), ground, np.asarray(handover.surfaces, float), np.asarray(flight.wind, float),
+    return TrapSetup(rom, af, flight.x.copy(), ground, np.asarray(handover.surfaces, float),
+                     np.asarray(flight.wind, float),
                      float(handover.thrust_N), float(cfg.scenario["arrest"]["throttle"]))
 
 

@@ -10,8 +10,8 @@ rigid at its frame-start state and the cables' pull as that of the last frame; t
 symplectic Euler at SUBSTEP_S. What it puts on the airframe (frame mean): the pull and the deck's
 force through the pivot, the hold-down damper's reaction moment, and the roll and yaw moments of
 their lateral part about the pivot, which acts at the yoke: beyond it the hook swings sideways on
-its lateral hinge (the full-order centring spring is soft) until the load passes through the hinge. The hook's mass rides with the
-airframe's (the airframe carries it).
+its lateral hinge (the full-order centring spring is soft) until the load passes through the hinge.
+The hook's mass rides with the airframe's (the airframe carries it).
 
 Frame: the landing-area frame (z down, deck at z = 0).
 """
