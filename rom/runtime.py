@@ -136,18 +136,18 @@ def ground_rom_from_artifact(art: Artifact, setup, neural_gears: bool = False) -
                      np.array(geo.throat_b, float), np.array(geo.wires_x_m, float), geo.sheave_half_span_m,
                      np.array([env["nose"][0], env["main"][0]]), np.array([env["nose"][1], env["main"][1]]),
                      env["arrest"][0], env["arrest"][1], float(art.components["arrest"]["x_min"][PAST_WIRE]),
-                     lumped_arresting_gear(setup.arresting_gear), _hook(setup), _landing_gears(setup),
+                     _arresting_gear(setup), _hook(setup), _landing_gears(setup),
                      bool(neural_gears))
 
 
-_BUILT: dict[tuple, object] = {}  # (builder, its configuration) -> lumped gears or hook
+_BUILT: dict[tuple, object] = {}  # (builder, its configuration) -> a lumped component
 
 
-def _built(builder, setup, *tables):
-    """builder(setup), built once per configuration of the named tables (a few ms each)."""
+def _built(builder, arg, *tables):
+    """builder(arg), built once per configuration of the named tables (up to a few ms each)."""
     key = (builder.__name__, json.dumps(tables, sort_keys=True, default=str))
     if key not in _BUILT:
-        _BUILT[key] = builder(setup)
+        _BUILT[key] = builder(arg)
     return _BUILT[key]
 
 
@@ -159,14 +159,17 @@ def _hook(setup) -> LumpedHook:
     return _built(lumped_hook, setup, setup.hook, setup.aircraft["hook"])
 
 
+def _arresting_gear(setup) -> LumpedArrestingGear:
+    return _built(lumped_arresting_gear, setup.arresting_gear, setup.arresting_gear)
+
+
 def for_case(model: GroundRom, setup, yaw0_rad: float) -> GroundRom:
     """model for one case: the lumped arresting gear and gears of its setup (its engine setting),
     the tires rolling along the heading yaw0_rad [rad] (the full-order tires' fixed roll axis)."""
     gears = _landing_gears(setup)
     axis = np.tile([math.cos(yaw0_rad), math.sin(yaw0_rad), 0.0], (gears.tires.roll_axis.shape[0], 1))
     gears = gears._replace(tires=gears.tires._replace(roll_axis=axis))
-    return model._replace(arresting_gear=lumped_arresting_gear(setup.arresting_gear), landing_gears=gears,
-                          hook=_hook(setup))
+    return model._replace(arresting_gear=_arresting_gear(setup), landing_gears=gears, hook=_hook(setup))
 
 
 def load_ground_rom(path, setup, neural_gears: bool = False) -> tuple[GroundRom, Artifact]:
