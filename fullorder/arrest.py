@@ -516,6 +516,12 @@ def lowpass(x: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
 ACCEL_CUTOFF_HZ = 10.0
 
 
+def peak_stress_10hz_MPa(stress_Pa: np.ndarray, dt: float) -> float:
+    """The largest hook stress [MPa] of a history sampled every dt [s], low-passed at ACCEL_CUTOFF_HZ
+    (the quasi-static stress, without the hook's ringing)."""
+    return float(lowpass(stress_Pa, dt, ACCEL_CUTOFF_HZ).max() / 1e6)
+
+
 def arrest_summary(log, t_engage, x_engage, v_engage, t_stop, outcome, wall, dofs) -> dict:
     t = log[:, COL["t_s"]]
     dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
@@ -547,6 +553,7 @@ def arrest_summary(log, t_engage, x_engage, v_engage, t_stop, outcome, wall, dof
         "peak_mlg_right_kN": float(log[:, COL["main_right_tire_N"]].max() / 1e3),
         "peak_nlg_kN": float(log[:, COL["nose_tire_N"]].max() / 1e3),
         "max_hook_stress_MPa": float(log[:, COL["hook_stress_Pa"]].max() / 1e6),
+        "max_hook_stress_10hz_MPa": peak_stress_10hz_MPa(log[:, COL["hook_stress_Pa"]], dt),
         "vertical_accel_range_mps2": [float(az.min()), float(az.max())],
         "energy_balance_error": float((work_in - accounted) / max(abs(e0[COL["energy_kinetic_J"]]), 1.0)),
         "wall_s": wall,

@@ -339,9 +339,12 @@ def _validation_text(rep: dict) -> str:
     rows = [f"validation on {rep['dataset']} ({len(rep['cases'])} cases; worst / median):"]
     for key, label in (("peak_hook_load_err", "peak hook load"), ("peak_hook_load_10hz_err", "peak hook load, 10 Hz"),
                        ("stopping_distance_err", "stopping distance"), ("hook_load_nrmse", "hook-load NRMSE"),
-                       ("gear_peak_err", "gear peaks"), ("hook_stress_err", "hook stress")):
+                       ("gear_peak_err", "gear peaks"), ("hook_stress_err", "hook stress"),
+                       ("hook_stress_10hz_err", "hook stress, 10 Hz")):
         rows.append(f"  {label:24s} {pct(w[key]):>10s} / {pct(m[key])}")
     rows.append(f"  diverged: {w['diverged']}")
+    for x in rep["excluded"]:
+        rows.append(f"  left out {x['run_id']}: {x['reason']} ({x['energy_balance_error']:.3g})")
     for sp in rep["speed"]:
         rows.append(f"  speed-up on {sp['run_id']}: full-order {sp['fullorder_wall_s']:.1f} s, ROM "
                     f"{sp['rom_wall_s']:.3f} s: {sp['speedup']:.0f}x")

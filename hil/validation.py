@@ -4,9 +4,11 @@ with the ROM backend from the same threshold conditions, compared with the store
 Errors per case (fractions): peak hook load (raw, and the 10 Hz low-passed peak loads reports
 quote), stopping distance, the hook-load history's RMS difference over the full-order run from
 engagement to stop (normalised by its peak), the worst of the three gears' peak tire loads, and the
-peak hook stress. A case diverges when the ROM run goes non-finite or does not stop where the
+peak hook stress (raw, and low-passed at 10 Hz: the full-order hook rings at hundreds of hertz and
+its raw peaks are one-sample spikes of that ringing). A case diverges when the ROM run goes non-finite or does not stop where the
 full-order one did. The speed-up is measured in the same run: the full-order trap (partitioned, as
-the ROM flies) and the ROM trap of the same case, wall clock on this machine.
+the ROM flies; its first WARM_UP_S run untimed first, as `tailhook bench rom` does, so that
+compiling its kernels is not counted) and the ROM trap of the same case, wall clock on this machine.
 """
 
 from __future__ import annotations
@@ -17,16 +19,17 @@ from pathlib import Path
 
 import numpy as np
 
-from fullorder.arrest import COL
-from rom.dataset import DatasetError, load_manifest, read_run, run_file
+from fullorder.arrest import COL, peak_stress_10hz_MPa
+from rom.dataset import SUSPECT_ENERGY_ERROR, DatasetError, is_suspect, load_manifest, read_run, run_file
 
 from .config import Config
+from .roms import WARM_UP_S
 from .datagen.cases import landing_config
 from .scenario.arrest import handover_at_threshold, run_trap
 from .scenario.rom_trap import run_trap_rom
 
 METRICS = ("peak_hook_load_err", "peak_hook_load_10hz_err", "stopping_distance_err", "hook_load_nrmse",
-           "gear_peak_err", "hook_stress_err")
+           "gear_peak_err", "hook_stress_err", "hook_stress_10hz_err")
 ROM_REPEATS = 3  # timed ROM runs of a case for the speed-up
 GEAR_PEAKS = ("peak_nlg_kN", "peak_mlg_left_kN", "peak_mlg_right_kN")
 
@@ -55,6 +58,7 @@ def case_errors(rom: dict, rom_log: np.ndarray, fom: dict, fom_t: np.ndarray, fo
         hook_load_nrmse=float(np.sqrt(np.mean((rom_hook - ref) ** 2)) / max(ref.max(), 1e-12)),
         gear_peak_err=max(_rel(rom[k], fom[k]) for k in GEAR_PEAKS),
         hook_stress_err=_rel(rom["max_hook_stress_MPa"], fom["max_hook_stress_MPa"]),
+        hook_stress_10hz_err=_rel(rom["max_hook_stress_10hz_MPa"], fom["max_hook_stress_10hz_MPa"]),
     )
     return out
 
@@ -70,17 +74,30 @@ def _aggregate(cases: list[dict]) -> tuple[dict, dict]:
     return worst, median
 
 
+def validation_cases(manifest: dict) -> tuple[list[str], list[dict]]:
+    """The landings of a dataset manifest to validate on (done), and those left out because their
+    full-order result is suspect (energy balance off by more than SUSPECT_ENERGY_ERROR), with why."""
+    landings = {r: e for r, e in manifest["runs"].items() if e["status"] == "done" and e["kind"] == "landing"}
+    excluded = [{"run_id": r, "energy_balance_error": e["energy_balance_error"],
+                 "reason": "the full-order run is suspect: its energy balance is off by more than "
+                           f"{SUSPECT_ENERGY_ERROR:g} of the kinetic energy"}
+                for r, e in sorted(landings.items()) if is_suspect(e)]
+    return sorted(set(landings) - {x["run_id"] for x in excluded}), excluded
+
+
 def validate_rom(cfg: Config, rom, data_dir, fullorder_cases: int = 1, progress=None) -> dict:
     """Every done landing of the dataset at data_dir with the ROM `rom` (rom.runtime.GroundRom).
-    Returns {"cases", "worst", "median", "speed", "dataset", "model_hash"}; each case keeps its ROM
+    Runs whose full-order result is suspect (rom.dataset.SUSPECT_ENERGY_ERROR) are left out and listed.
+    Returns {"cases", "excluded", "worst", "median", "speed", "dataset", "model_hash"}; each case keeps its ROM
     and full-order logs under "_logs" (for the plots; not JSON)."""
     data_dir = Path(data_dir)
     man = load_manifest(data_dir)
     if man is None:
         raise DatasetError(f"{data_dir}: no manifest.json here: not a dataset directory")
-    ids = sorted(r for r, e in man["runs"].items() if e["status"] == "done" and e["kind"] == "landing")
+    ids, excluded = validation_cases(man)
     if not ids:
-        raise DatasetError(f"{data_dir}: no finished landing runs to validate on")
+        raise DatasetError(f"{data_dir}: no finished landing runs to validate on (suspect ones left out: "
+                           f"{len(excluded)})")
     settings = man["sweep"]["settings"]
     cases, speed = [], []
     for k, rid in enumerate(ids):
@@ -90,17 +107,24 @@ def validate_rom(cfg: Config, rom, data_dir, fullorder_cases: int = 1, progress=
         case_cfg = case_cfg.with_value("scenario", "arrest.time_limit_s", float(settings["time_limit_s"]))
         handover = handover_at_threshold(case_cfg)
         res = run_trap_rom(case_cfg, handover, rom)
-        hook = arr["diagnostics"][:, arr["diagnostics:columns"].index("hook_load_N")]
-        errors = case_errors(res.summary, res.log, fom, arr["t_s"], hook)
+        diag, cols = arr["diagnostics"], arr["diagnostics:columns"]
+        if "max_hook_stress_10hz_MPa" not in fom:  # a dataset made before the summary had it
+            fom = {**fom, "max_hook_stress_10hz_MPa": peak_stress_10hz_MPa(diag[:, cols.index("hook_stress_Pa")],
+                                                                           float(np.median(np.diff(arr["t_s"]))))}
+        errors = case_errors(res.summary, res.log, fom, arr["t_s"], diag[:, cols.index("hook_load_N")])
         case = {"run_id": rid, "conditions": run["conditions"], "errors": errors,
                 "rom": {k2: res.summary[k2] for k2 in ("outcome", "peak_hook_load_kN", "peak_hook_load_10hz_kN",
-                                                        "stopping_distance_m", "max_hook_stress_MPa", *GEAR_PEAKS)},
+                                                        "stopping_distance_m", "max_hook_stress_MPa",
+                                                        "max_hook_stress_10hz_MPa", *GEAR_PEAKS)},
                 "fullorder": {k2: fom[k2] for k2 in ("outcome", "peak_hook_load_kN", "peak_hook_load_10hz_kN",
-                                                      "stopping_distance_m", "max_hook_stress_MPa", *GEAR_PEAKS)},
+                                                      "stopping_distance_m", "max_hook_stress_MPa",
+                                                      "max_hook_stress_10hz_MPa", *GEAR_PEAKS)},
                 "envelope_frames_outside": res.summary["envelope"]["frames_outside_total"],
                 "rom_wall_s": res.summary["wall_s"],
                 "_logs": (res.log, arr["t_s"], arr["diagnostics"], arr["diagnostics:columns"], arr["airframe/state"])}
         if k < fullorder_cases:
+            if k == 0:  # the full-order kernels compile on first use (minutes on a cold cache): untimed
+                run_trap(case_cfg.with_value("scenario", "arrest.time_limit_s", WARM_UP_S), handover, partitioned=True)
             t0 = time.perf_counter()
             run_trap(case_cfg, handover, partitioned=True)
             fom_wall = time.perf_counter() - t0
@@ -116,8 +140,8 @@ def validate_rom(cfg: Config, rom, data_dir, fullorder_cases: int = 1, progress=
         if progress is not None:
             progress(k + 1, len(ids))
     worst, median = _aggregate(cases)
-    return {"dataset": str(data_dir), "model_hash": man["model_hash"], "cases": cases, "worst": worst,
-            "median": median, "speed": speed,
+    return {"dataset": str(data_dir), "model_hash": man["model_hash"], "cases": cases, "excluded": excluded,
+            "worst": worst, "median": median, "speed": speed,
             "speedup_vs_fullorder": min(s["speedup"] for s in speed) if speed else None}
 
 

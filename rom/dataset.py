@@ -240,6 +240,12 @@ COVERAGE_BINS = 10
 SUSPECT_ENERGY_ERROR = 0.01  # a run whose energy balance is off by more than this (of the kinetic energy)
 
 
+def is_suspect(entry: dict) -> bool:
+    """A manifest entry's run whose energy balance is off by more than SUSPECT_ENERGY_ERROR: its
+    full-order solution went wrong somewhere."""
+    return abs(entry.get("energy_balance_error") or 0.0) > SUSPECT_ENERGY_ERROR
+
+
 def dataset_info(out_dir: Path) -> dict:
     """Counts, coverage of each condition range (done runs, per kind), failures, runs whose energy
     balance is off (`suspect`: the full-order solution went wrong somewhere) and size on disk."""
@@ -277,6 +283,6 @@ def dataset_info(out_dir: Path) -> dict:
         "coverage": coverage,
         "failures": [{"run_id": r["run_id"], "error": r["error"]} for r in failed],
         "suspect": [{"run_id": r["run_id"], "energy_balance_error": r["energy_balance_error"]} for r in done
-                    if abs(r.get("energy_balance_error") or 0.0) > SUSPECT_ENERGY_ERROR],
+                    if is_suspect(r)],
         "wall_s_total": float(sum(r.get("wall_s") or 0.0 for r in done)),
     }

@@ -212,7 +212,7 @@ def _to_frame(r, y, sign, out):
             out[3 + i] += r[i, j] * y[3 + j] * sign[3 + j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _wire_ahead(model, x, r, start):
     xt = x[0] + r[0, 0] * model.throat_b[0] + r[0, 1] * model.throat_b[1] + r[0, 2] * model.throat_b[2]
     for k in range(max(start, 0), model.wires_x_m.shape[0]):
@@ -235,7 +235,7 @@ def _gear_frame(net, model, st, g, e, t, x, r):
         st.diag[g * (N_GEAR_OUT - 6) + k] = st.y_gear[6 + k] * sign[6 + k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _catch(model, st):
     """Engagement at the wire lines the deployed hook's throat has crossed since the last frame:
     caught with it at or below the pendant's height (frame z at or below it: z down), else flown
@@ -251,7 +251,7 @@ def _catch(model, st):
             st.next_wire[0] = k + 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _arrest_frame(model, st, x, r):
     """The lumped gear's pull on the throat of the lumped hook, which passes it (with the deck's
     force on its point and the hold-down's reaction) to the airframe: the arrest's wrench (frame,
@@ -272,7 +272,7 @@ def _arrest_frame(model, st, x, r):
     d[base + POINT_HEIGHT] = -st.hook.point[2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lumped_gears_frame(model, st, x, r):
     """The lumped gears over the coming frame: their wrenches (frame) and loads."""
     g = st.gears

@@ -16,7 +16,7 @@ from hil.config import load_config
 from hil.scenario import rom_trap
 from hil.scenario.arrest import handover_at_threshold
 from hil.training import rom_geometry
-from hil.validation import case_errors
+from hil.validation import case_errors, validation_cases
 from rom.artifact import save_artifact
 from rom.features import INPUTS, OUTPUTS, ROMS
 
@@ -77,7 +77,7 @@ def _case(t, hook, x_stop=70.0):
     s = {"outcome": "stopped", "engaged": True, "t_engage_s": 0.1, "t_stop_s": float(t[-1]),
          "peak_hook_load_kN": hook.max() / 1e3, "peak_hook_load_10hz_kN": hook.max() / 1e3,
          "stopping_distance_m": x_stop, "peak_nlg_kN": 300.0, "peak_mlg_left_kN": 400.0, "peak_mlg_right_kN": 400.0,
-         "max_hook_stress_MPa": 600.0}
+         "max_hook_stress_MPa": 600.0, "max_hook_stress_10hz_MPa": 400.0}
     return s, log
 
 
@@ -87,16 +87,30 @@ def test_validation_errors_measure_known_differences():
     fom, _ = _case(t, hook)
     rom, rom_log = _case(t, 1.1 * hook, x_stop=71.4)
     rom["peak_mlg_left_kN"] = 420.0
+    rom["max_hook_stress_10hz_MPa"] = 380.0
     e = case_errors(rom, rom_log, fom, t, hook)
     assert e["peak_hook_load_err"] == pytest.approx(0.1)
     assert e["stopping_distance_err"] == pytest.approx(0.02)
     assert e["gear_peak_err"] == pytest.approx(0.05)
     assert e["hook_stress_err"] == 0.0
+    assert e["hook_stress_10hz_err"] == pytest.approx(0.05)
     window = t >= 0.1
     assert e["hook_load_nrmse"] == pytest.approx(np.sqrt(np.mean((0.1 * hook[window]) ** 2)) / hook.max())
     assert not e["diverged"]
     rom["outcome"] = "time limit"
     assert case_errors(rom, rom_log, fom, t, hook)["diverged"]
+
+
+def test_validation_leaves_out_landings_whose_full_order_result_is_suspect():
+    def run(kind, status, balance):
+        return {"kind": kind, "status": status, "energy_balance_error": balance}
+    man = {"runs": {"landing-0000": run("landing", "done", 3e-4), "landing-0001": run("landing", "done", -28.2),
+                    "landing-0002": run("landing", "failed", None), "hook-0000": run("hook", "done", 1e-5),
+                    "landing-0003": run("landing", "done", None)}}
+    ids, excluded = validation_cases(man)
+    assert ids == ["landing-0000", "landing-0003"]
+    assert [x["run_id"] for x in excluded] == ["landing-0001"]
+    assert "energy balance" in excluded[0]["reason"] and excluded[0]["energy_balance_error"] == -28.2
 
 
 def test_the_gears_and_hooks_share_of_the_airframe_does_not_depend_on_the_pose():

@@ -109,7 +109,7 @@ def new_lumped_state(m: LumpedArrestingGear) -> LumpedArrestState:
                              np.zeros(2), np.zeros(2), np.zeros(1), np.zeros((2, 5)))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _to_sheave(m, st, s, throat):
     """Throat minus side s's deck sheave (frame) [m]."""
     return throat[0] - st.wire_x[0], throat[1] - (2 * s - 1) * m.half_span_m, throat[2] - m.sheave_z_m
@@ -125,7 +125,7 @@ def lumped_engage(m, st, wire_x_m, throat):
         st.rest[s] = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _damper(m, k, e, rate):
     """Force [N] of damper k (0 sheave, 1 anchor) at elongation e [m] and its rate [m/s]."""
     if e <= 0.0:
@@ -142,7 +142,7 @@ def _damper(m, k, e, rate):
     return max(0.0, fs + c * rate * abs(rate))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _engine(m, p, rate):
     """The engine's force [N] on the crosshead at payout p [m] and its rate."""
     if p <= 0.0:
@@ -165,7 +165,7 @@ def _engine(m, p, rate):
     return f + c * rate * abs(rate)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     """Advance by dt [s] with the throat at throat (3,) [m] moving at throat_vel (3,) [m/s];
     force_out (3,) = the cables' pull on the throat [N] (mean over the step; zero before engagement)."""

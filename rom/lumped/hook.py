@@ -89,7 +89,7 @@ def new_hook_state(m: LumpedHook) -> LumpedHookState:
     return LumpedHookState(np.array([m.deployed_rad, 0.0]), np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(1))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _hook_point(m, x, r, theta, rate, length, tau, out):
     """Position and velocity (frame) of the point `length` [m] along the hook at theta, swinging at
     rate [rad/s], on the airframe x (13, rom/features layout) with attitude r moved on by tau [s] at
@@ -104,7 +104,7 @@ def _hook_point(m, x, r, theta, rate, length, tau, out):
         out[3 + i] = x[3 + i] + r[i, 0] * v0 + r[i, 1] * v1 + r[i, 2] * v2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def lumped_hook_step(m, st, x, r, pull, dt):
     """Advance the hook by dt [s] on the airframe x (13) with attitude r (body -> frame) under the
     cables' pull (3,) [N, frame] on the throat: st.wrench, st.deck_N (frame means), and st.throat,
@@ -163,7 +163,7 @@ def lumped_hook_step(m, st, x, r, pull, dt):
     _hook_point(m, x, r, th, om, m.point_m, dt, st.point)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def hook_throat(m, st, x, r):
     """st.throat: the throat's position and velocity (frame) on the airframe x with attitude r."""
     _hook_point(m, x, r, st.angle[0], st.angle[1], m.throat_m, 0.0, st.throat)
