@@ -5,8 +5,8 @@ Errors per case (fractions): peak hook load (raw, and the 10 Hz low-passed peak 
 quote), stopping distance, the hook-load history's RMS difference over the full-order run from
 engagement to stop (normalised by its peak), the worst of the three gears' peak tire loads, and the
 peak hook stress (raw, and low-passed at 10 Hz: the full-order hook rings at hundreds of hertz and
-its raw peaks are one-sample spikes of that ringing). A case diverges when the ROM run goes non-finite or does not stop where the
-full-order one did. The speed-up is measured in the same run: the full-order trap (partitioned, as
+its raw peaks are one-sample spikes of that ringing). A case diverges when the ROM run goes
+non-finite or does not stop where the full-order one did. The speed-up is measured in the same run: the full-order trap (partitioned, as
 the ROM flies; its first WARM_UP_S run untimed first, as `tailhook bench rom` does, so that
 compiling its kernels is not counted) and the ROM trap of the same case, wall clock on this machine.
 """
