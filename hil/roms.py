@@ -61,6 +61,14 @@ def _recorded_inputs(cfg: Config, rom: LoadedRom):
     return handover, res
 
 
+def warm_up_fullorder(cfg: Config, handover) -> None:
+    """The full-order trap's first WARM_UP_S, untimed: its kernels compile on first use (minutes on
+    a cold cache), so that a timed run after it measures the stepping alone."""
+    from .scenario.arrest import run_trap
+
+    run_trap(cfg.with_value("scenario", "arrest.time_limit_s", WARM_UP_S), handover, partitioned=True)
+
+
 def bench_rom(cfg: Config, rom: LoadedRom, repeats: int = 3) -> dict:
     """One frame of every ground ROM: per-frame wall time called from Python on a handle (what a
     Python loop pays) and in a compiled loop; and the whole `--scenario arrest` trap with the full-order model
@@ -95,9 +103,7 @@ def bench_rom(cfg: Config, rom: LoadedRom, repeats: int = 3) -> dict:
         ground_frames(rom.model, st, ts, xs, rs, wrenches)
         compiled.append((time.perf_counter_ns() - t0) / ts.size)
     us = np.array(per_frame) / 1e3
-    # The full-order kernels compile on first use (minutes on a cold cache): the first second of the
-    # trap, engagement included, runs untimed first.
-    run_trap(cfg.with_value("scenario", "arrest.time_limit_s", WARM_UP_S), handover, partitioned=True)
+    warm_up_fullorder(cfg, handover)
     t0 = time.perf_counter()
     run_trap(cfg, handover, partitioned=True)
     fom_wall = time.perf_counter() - t0

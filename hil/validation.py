@@ -6,9 +6,10 @@ quote), stopping distance, the hook-load history's RMS difference over the full-
 engagement to stop (normalised by its peak), the worst of the three gears' peak tire loads, and the
 peak hook stress (raw, and low-passed at 10 Hz: the full-order hook rings at hundreds of hertz and
 its raw peaks are one-sample spikes of that ringing). A case diverges when the ROM run goes
-non-finite or does not stop where the full-order one did. The speed-up is measured in the same run: the full-order trap (partitioned, as
-the ROM flies; its first WARM_UP_S run untimed first, as `tailhook bench rom` does, so that
-compiling its kernels is not counted) and the ROM trap of the same case, wall clock on this machine.
+non-finite or does not stop where the full-order one did. The speed-up is measured in the same run:
+the full-order trap (partitioned, as the ROM flies; warmed up first, as `tailhook bench rom` does,
+so that compiling its kernels is not counted) and the ROM trap of the same case, wall clock on this
+machine.
 """
 
 from __future__ import annotations
@@ -23,8 +24,8 @@ from fullorder.arrest import COL, peak_stress_10hz_MPa
 from rom.dataset import SUSPECT_ENERGY_ERROR, DatasetError, is_suspect, load_manifest, read_run, run_file
 
 from .config import Config
-from .roms import WARM_UP_S
 from .datagen.cases import landing_config
+from .roms import warm_up_fullorder
 from .scenario.arrest import handover_at_threshold, run_trap
 from .scenario.rom_trap import run_trap_rom
 
@@ -108,9 +109,9 @@ def validate_rom(cfg: Config, rom, data_dir, fullorder_cases: int = 1, progress=
         handover = handover_at_threshold(case_cfg)
         res = run_trap_rom(case_cfg, handover, rom)
         diag, cols = arr["diagnostics"], arr["diagnostics:columns"]
-        if "max_hook_stress_10hz_MPa" not in fom:  # a dataset made before the summary had it
-            fom = {**fom, "max_hook_stress_10hz_MPa": peak_stress_10hz_MPa(diag[:, cols.index("hook_stress_Pa")],
-                                                                           float(np.median(np.diff(arr["t_s"]))))}
+        # From the stored history, as the summary takes it (datasets made before the summary had it).
+        fom = {**fom, "max_hook_stress_10hz_MPa": peak_stress_10hz_MPa(diag[:, cols.index("hook_stress_Pa")],
+                                                                       float(np.median(np.diff(arr["t_s"]))))}
         errors = case_errors(res.summary, res.log, fom, arr["t_s"], diag[:, cols.index("hook_load_N")])
         case = {"run_id": rid, "conditions": run["conditions"], "errors": errors,
                 "rom": {k2: res.summary[k2] for k2 in ("outcome", "peak_hook_load_kN", "peak_hook_load_10hz_kN",
@@ -123,8 +124,8 @@ def validate_rom(cfg: Config, rom, data_dir, fullorder_cases: int = 1, progress=
                 "rom_wall_s": res.summary["wall_s"],
                 "_logs": (res.log, arr["t_s"], arr["diagnostics"], arr["diagnostics:columns"], arr["airframe/state"])}
         if k < fullorder_cases:
-            if k == 0:  # the full-order kernels compile on first use (minutes on a cold cache): untimed
-                run_trap(case_cfg.with_value("scenario", "arrest.time_limit_s", WARM_UP_S), handover, partitioned=True)
+            if k == 0:
+                warm_up_fullorder(case_cfg, handover)
             t0 = time.perf_counter()
             run_trap(case_cfg, handover, partitioned=True)
             fom_wall = time.perf_counter() - t0
