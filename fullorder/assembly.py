@@ -40,9 +40,9 @@ def assemble(model, st, u, v, f, matrix, ck, cc):
                             st.beam_vec, st.beam_q, st.beam_fa, st.beam_fb, st.beam_jac)
     if model.joints.stiffness.shape[0] > 0:
         e6, p6 = joints_assemble(model, st, u, v, f, matrix, ck, cc)
-    if model.struts.stroke.shape[0] > 0:
+    if model.struts.nodes.shape[0] > 0:
         e7, p7 = struts_assemble(model, st, u, v, f, matrix, ck, cc)
-    if model.tires.radius.shape[0] > 0:
+    if model.tires.nodes.shape[0] > 0:
         e8, p8, pp8 = tires_assemble(model, st, u, v, f, matrix, ck, cc)
     if model.torsion_springs.damping.shape[0] > 0:
         e9, p9 = torsion_springs_assemble(model, st, u, v, f, matrix, ck, cc)

@@ -15,6 +15,9 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.csgraph
 
+from .elements.strut import STRUT_PARAMETERS
+from .elements.tire import TIRE_PARAMETERS
+
 # Energy slots in FEState.energy.
 E_KINETIC, E_STRAIN, E_DISSIPATED, E_EXTERNAL = 0, 1, 2, 3
 N_ENERGY = 4
@@ -73,37 +76,19 @@ class SheaveCableSet(NamedTuple):
 class StrutSet(NamedTuple):
     """Oleo-pneumatic struts between a rigid body and an axle node; see elements/strut.py."""
     nodes: np.ndarray         # (n, 2) int: body, axle
-    offset: np.ndarray        # (n, 3) m: strut top relative to the body node (global at the start)
-    axis: np.ndarray          # (n, 3) unit axis, top to axle (global at the start)
-    extended_length: np.ndarray  # (n,) m, top to axle at full extension
-    stroke: np.ndarray        # (n,) m, usable stroke
-    gas_preload: np.ndarray   # (n,) N, gas force at full extension P_0 A_a
-    gas_length: np.ndarray    # (n,) m, gas volume over piston area V_0 / A_a
-    gas_exponent: np.ndarray  # (n,) polytropic exponent
+    par: np.ndarray           # (n, 18): elements/strut.py STRUT_PARAMETERS
     oil_stroke: np.ndarray    # (n, k) m, stroke grid of the orifice coefficient
     oil_coefficient: np.ndarray  # (n, k) N s^2/m^2, rho A_h^3 / (2 C_d^2 A_n(s)^2)
     oil_len: np.ndarray       # (n,) int entries used
-    rebound_ratio: np.ndarray  # (n,) oil coefficient multiplier while extending
-    seal_friction: np.ndarray  # (n,) N
-    bearing_friction: np.ndarray  # (n,) coefficient on the transverse force
-    friction_velocity: np.ndarray  # (n,) m/s
-    lateral_stiffness: np.ndarray  # (n,) N/m, penalty holding the axle on the axis
-    lateral_damping: np.ndarray  # (n,) N s/m
-    stop_stiffness: np.ndarray  # (n,) N/m, top-out and bottoming stops
 
 
 class TireSet(NamedTuple):
     """Tires on the moving plane with the wheel's spin as a dof; see elements/tire.py."""
     nodes: np.ndarray         # (n, 2) int: axle node, spin node (its component 0 is the tread's arc length)
-    radius: np.ndarray        # (n,) m, unloaded
+    par: np.ndarray           # (n, 8): elements/tire.py TIRE_PARAMETERS
     table_x: np.ndarray       # (n, k) m, radial deflection grid
     table_f: np.ndarray       # (n, k) N
     table_len: np.ndarray     # (n,) int
-    damping: np.ndarray       # (n,) N s/m
-    damping_onset: np.ndarray  # (n,) m, deflection over which the damping is phased in
-    friction: np.ndarray      # (n,) Coulomb coefficient
-    slip_velocity: np.ndarray  # (n,) m/s
-    roll_axis: np.ndarray     # (n, 3) rolling direction (projected on the plane)
 
 
 class TorsionSpringSet(NamedTuple):
@@ -538,15 +523,14 @@ class ModelBuilder:
                                        *(stack(sh, k) for k in range(5, 9)))
         su = self.struts
         koil = max([len(t[9]) for t in su], default=2)
-        struts = StrutSet(stack(su, slice(0, 2), np.int64, (0, 2)), np.array([t[2] for t in su]).reshape(-1, 3),
-                          np.array([t[3] for t in su]).reshape(-1, 3), *(stack(su, k) for k in range(4, 9)),
-                          _padded([t[9] for t in su], koil, extend=True), _padded([t[10] for t in su], koil),
-                          np.array([len(t[9]) for t in su], dtype=np.int64), *(stack(su, k) for k in range(11, 18)))
+        par = np.array([[*t[2], *t[3], *t[4:9], *t[11:18]] for t in su], float).reshape(-1, len(STRUT_PARAMETERS))
+        struts = StrutSet(stack(su, slice(0, 2), np.int64, (0, 2)), par, _padded([t[9] for t in su], koil, extend=True),
+                          _padded([t[10] for t in su], koil), np.array([len(t[9]) for t in su], dtype=np.int64))
         tr = self.tires
         ktire = max([len(t[3]) for t in tr], default=2)
-        tires = TireSet(stack(tr, slice(0, 2), np.int64, (0, 2)), stack(tr, 2), _padded([t[3] for t in tr], ktire, extend=True),
-                        _padded([t[4] for t in tr], ktire), np.array([len(t[3]) for t in tr], dtype=np.int64),
-                        *(stack(tr, k) for k in range(5, 9)), np.array([t[9] for t in tr]).reshape(-1, 3))
+        tire_par = np.array([[t[2], *t[5:9], *t[9]] for t in tr], float).reshape(-1, len(TIRE_PARAMETERS))
+        tires = TireSet(stack(tr, slice(0, 2), np.int64, (0, 2)), tire_par, _padded([t[3] for t in tr], ktire, extend=True),
+                        _padded([t[4] for t in tr], ktire), np.array([len(t[3]) for t in tr], dtype=np.int64))
         ts = self.torsion_springs
         ktor = max([len(t[4]) for t in ts], default=2)
         torsion = TorsionSpringSet(stack(ts, slice(0, 2), np.int64, (0, 2)), np.array([t[2] for t in ts]).reshape(-1, 3),
@@ -640,7 +624,7 @@ def new_state(model: FEModel) -> FEState:
         segment_force=np.zeros((model.segment_contacts.radius.size, 3)),
         sheave_force=np.zeros(model.sheave_cables.ea.size),
         segment_capture_t=-np.ones(model.segment_contacts.group_capture.size),
-        strut_out=np.zeros((model.struts.stroke.size, 6)), tire_out=np.zeros((model.tires.radius.size, 5)),
+        strut_out=np.zeros((model.struts.nodes.shape[0], 6)), tire_out=np.zeros((model.tires.nodes.shape[0], 5)),
         torsion_out=np.zeros((model.torsion_springs.damping.size, 2)),
         beam_force=np.zeros((model.beams.length.size, 7)), beam_stress=np.zeros(model.beams.length.size),
         rot=np.tile(np.eye(3), (model.x0.shape[0], 1, 1)), inertia=z(), inertia_n=z(), inertia_scale=z(),

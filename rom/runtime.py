@@ -34,6 +34,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from fullorder.elements.tire import TIRE_PARAMETERS
+
 from .artifact import Artifact, ArtifactError, load_artifact
 from .features import (ARREST_DIAGNOSTICS, ARREST_INPUTS, COMPONENTS, GEAR_DIAGNOSTICS, GEAR_INPUTS, GEARS, INPUTS,
                        MIRROR_OUTPUTS, NO_MIRROR, OUTPUTS, ROMS, _point, arrest_features, gear_features)
@@ -50,6 +52,7 @@ PASSED_WIRE_M = 1.0
 ENVELOPE_MARGIN = 0.05
 N_GEAR_OUT, N_ARREST_OUT = len(OUTPUTS["nose"]), len(OUTPUTS["arrest"])
 PAST_WIRE = ARREST_INPUTS.index("past_wire_m")
+TIRE_ROLL = TIRE_PARAMETERS.index("roll_x")
 # The arrest net's output used: the hook's stress.
 NET_HOOK_STRESS = ARREST_DIAGNOSTICS.index("hook_stress_Pa")
 HOOK_PITCH, POINT_HEIGHT = ARREST_DIAGNOSTICS.index("hook_pitch_rad"), ARREST_DIAGNOSTICS.index("point_height_m")
@@ -167,8 +170,9 @@ def for_case(model: GroundRom, setup, yaw0_rad: float) -> GroundRom:
     """model for one case: the lumped arresting gear and gears of its setup (its engine setting),
     the tires rolling along the heading yaw0_rad [rad] (the full-order tires' fixed roll axis)."""
     gears = _landing_gears(setup)
-    axis = np.tile([math.cos(yaw0_rad), math.sin(yaw0_rad), 0.0], (gears.tires.roll_axis.shape[0], 1))
-    gears = gears._replace(tires=gears.tires._replace(roll_axis=axis))
+    par = gears.tires.par.copy()
+    par[:, TIRE_ROLL:TIRE_ROLL + 3] = math.cos(yaw0_rad), math.sin(yaw0_rad), 0.0
+    gears = gears._replace(tires=gears.tires._replace(par=par))
     return model._replace(arresting_gear=_arresting_gear(setup), landing_gears=gears, hook=_hook(setup))
 
 

@@ -23,6 +23,20 @@ from .rotation import matmul3, rot_exp
 
 N_STRUT_OUT = 6
 _FD_STEP = 1e-7
+# The columns of StrutSet.par (fullorder/model.py), per strut: the top relative to the body node [m]
+# and the unit axis, top to axle (global at the start); extended length [m], stroke [m], gas preload
+# P_0 A_a [N], gas length V_0 / A_a [m], polytropic exponent, rebound ratio (the oil coefficient's
+# multiplier while extending), seal friction [N], bearing friction (coefficient on the transverse
+# force), friction velocity [m/s], lateral stiffness [N/m] and damping [N s/m] of the penalty holding
+# the axle on the axis, stop stiffness [N/m]. One array rather than one per parameter: a compiled
+# kernel pays a reference count for each array it takes from the group, and with one per parameter
+# that was half of a call's time.
+STRUT_PARAMETERS = ("top_x_m", "top_y_m", "top_z_m", "axis_x", "axis_y", "axis_z", "extended_length_m", "stroke_m",
+                    "gas_preload_N", "gas_length_m", "gas_exponent", "rebound_ratio", "seal_friction_N",
+                    "bearing_friction", "friction_velocity_mps", "lateral_stiffness_N_per_m",
+                    "lateral_damping_N_s_per_m", "stop_stiffness_N_per_m")
+(_TOP, _AXIS, _EXTENDED, _STROKE, _GAS_PRELOAD, _GAS_LENGTH, _GAS_EXPONENT, _REBOUND, _SEAL, _BEARING, _FRICTION_V,
+ _LATERAL_K, _LATERAL_C, _STOP_K) = 0, 3, *range(6, 18)
 
 
 @njit(cache=True, inline="always")
@@ -40,15 +54,15 @@ def strut_force(sg, k, pos, vel, qn, w, q, out, diag):
     """Strut k of the group sg (model.struts): force on the body out[0:3], moment on the body out[3:6],
     force on the axle out[6:9] (the order of the stacked positions: body x, body rotation increment,
     axle x) from the positions and rates. Returns (energy, power)."""
-    off, ax = sg.offset[k], sg.axis[k]  # bound once: each access of a group's array counts a reference
+    par = sg.par[k]
     rot_exp(pos[3], pos[4], pos[5], w)
     matmul3(w, qn, q)
-    r0 = q[0, 0] * off[0] + q[0, 1] * off[1] + q[0, 2] * off[2]
-    r1 = q[1, 0] * off[0] + q[1, 1] * off[1] + q[1, 2] * off[2]
-    r2 = q[2, 0] * off[0] + q[2, 1] * off[1] + q[2, 2] * off[2]
-    e0 = q[0, 0] * ax[0] + q[0, 1] * ax[1] + q[0, 2] * ax[2]
-    e1 = q[1, 0] * ax[0] + q[1, 1] * ax[1] + q[1, 2] * ax[2]
-    e2 = q[2, 0] * ax[0] + q[2, 1] * ax[1] + q[2, 2] * ax[2]
+    r0 = q[0, 0] * par[_TOP] + q[0, 1] * par[_TOP + 1] + q[0, 2] * par[_TOP + 2]
+    r1 = q[1, 0] * par[_TOP] + q[1, 1] * par[_TOP + 1] + q[1, 2] * par[_TOP + 2]
+    r2 = q[2, 0] * par[_TOP] + q[2, 1] * par[_TOP + 1] + q[2, 2] * par[_TOP + 2]
+    e0 = q[0, 0] * par[_AXIS] + q[0, 1] * par[_AXIS + 1] + q[0, 2] * par[_AXIS + 2]
+    e1 = q[1, 0] * par[_AXIS] + q[1, 1] * par[_AXIS + 1] + q[1, 2] * par[_AXIS + 2]
+    e2 = q[2, 0] * par[_AXIS] + q[2, 1] * par[_AXIS + 1] + q[2, 2] * par[_AXIS + 2]
     om0, om1, om2 = vel[3], vel[4], vel[5]
     d0, d1, d2 = pos[6] - pos[0] - r0, pos[7] - pos[1] - r1, pos[8] - pos[2] - r2
     # Velocity of the axle relative to the strut top, and the axis' rate omega x e.
@@ -58,32 +72,32 @@ def strut_force(sg, k, pos, vel, qn, w, q, out, diag):
     ed0, ed1, ed2 = om1 * e2 - om2 * e1, om2 * e0 - om0 * e2, om0 * e1 - om1 * e0
     length = d0 * e0 + d1 * e1 + d2 * e2
     ldot = dd0 * e0 + dd1 * e1 + dd2 * e2 + d0 * ed0 + d1 * ed1 + d2 * ed2
-    s, sdot = sg.extended_length[k] - length, -ldot
+    s, sdot = par[_EXTENDED] - length, -ldot
     g0, g1, g2 = d0 - length * e0, d1 - length * e1, d2 - length * e2
     gd0 = dd0 - ldot * e0 - length * ed0
     gd1 = dd1 - ldot * e1 - length * ed1
     gd2 = dd2 - ldot * e2 - length * ed2
-    kl, cl = sg.lateral_stiffness[k], sg.lateral_damping[k]
+    kl, cl = par[_LATERAL_K], par[_LATERAL_C]
     p0, p1, p2 = kl * g0 + cl * gd0, kl * g1 + cl * gd1, kl * g2 + cl * gd2
-    h0, ng = sg.gas_length[k], sg.gas_exponent[k]
+    h0, ng = par[_GAS_LENGTH], par[_GAS_EXPONENT]
     s_gas = min(s, 0.98 * h0)
     ratio = h0 / (h0 - s_gas)
-    gas = sg.gas_preload[k] * ratio ** ng
-    energy = sg.gas_preload[k] * h0 * (ratio ** (ng - 1.0) - 1.0) / (ng - 1.0) if ng != 1.0 else (
-        sg.gas_preload[k] * h0 * math.log(ratio))
+    gas = par[_GAS_PRELOAD] * ratio ** ng
+    energy = par[_GAS_PRELOAD] * h0 * (ratio ** (ng - 1.0) - 1.0) / (ng - 1.0) if ng != 1.0 else (
+        par[_GAS_PRELOAD] * h0 * math.log(ratio))
     kh = _oil_coefficient(sg.oil_stroke[k], sg.oil_coefficient[k], sg.oil_len[k], s)
-    oil = kh * sdot * abs(sdot) * (sg.rebound_ratio[k] if sdot < 0.0 else 1.0)
+    oil = kh * sdot * abs(sdot) * (par[_REBOUND] if sdot < 0.0 else 1.0)
     perp = math.sqrt(p0 * p0 + p1 * p1 + p2 * p2)
-    vf = sg.friction_velocity[k]
-    fric = (sg.seal_friction[k] + sg.bearing_friction[k] * perp) * sdot / math.sqrt(sdot * sdot + vf * vf)
+    vf = par[_FRICTION_V]
+    fric = (par[_SEAL] + par[_BEARING] * perp) * sdot / math.sqrt(sdot * sdot + vf * vf)
     stop = 0.0
-    ks = sg.stop_stiffness[k]
+    ks = par[_STOP_K]
     if s < 0.0:
         stop = ks * s
         energy += 0.5 * ks * s * s
-    elif s > sg.stroke[k]:
-        stop = ks * (s - sg.stroke[k])
-        energy += 0.5 * ks * (s - sg.stroke[k]) ** 2
+    elif s > par[_STROKE]:
+        stop = ks * (s - par[_STROKE])
+        energy += 0.5 * ks * (s - par[_STROKE]) ** 2
     energy += 0.5 * kl * (g0 * g0 + g1 * g1 + g2 * g2)
     axial = gas + oil + fric + stop
     fw0, fw1, fw2 = axial * e0 - p0, axial * e1 - p1, axial * e2 - p2

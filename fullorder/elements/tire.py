@@ -22,15 +22,22 @@ from .spring import table_value
 
 N_TIRE_OUT = 5
 _FD_STEP = 1e-7
+# The columns of TireSet.par (fullorder/model.py), per tire: unloaded radius [m], damping [N s/m],
+# deflection over which the damping is phased in [m], Coulomb coefficient, slip velocity [m/s], the
+# rolling direction (projected on the plane). One array, as for the struts (elements/strut.py).
+TIRE_PARAMETERS = ("radius_m", "damping_N_s_per_m", "damping_onset_m", "friction", "slip_velocity_mps", "roll_x",
+                   "roll_y", "roll_z")
+_RADIUS, _DAMPING, _ONSET, _FRICTION, _SLIP_V, _ROLL = range(6)
 
 
 @njit(cache=True, inline="always")
 def tire_force(tr, k, plane, pos, vel, out, diag):
     """Tire k of the group tr (model.tires): force on the axle out[0:3] and generalized force on the
     spin coordinate out[3]. Returns (stored energy, dissipated power, power delivered by the plane)."""
+    par = tr.par[k]
     nx, ny, nz = plane[3], plane[4], plane[5]
     h = (pos[0] - plane[0]) * nx + (pos[1] - plane[1]) * ny + (pos[2] - plane[2]) * nz
-    delta = tr.radius[k] - h
+    delta = par[_RADIUS] - h
     out[0] = out[1] = out[2] = out[3] = 0.0
     diag[0] = diag[1] = diag[2] = diag[4] = 0.0
     diag[3] = delta
@@ -40,19 +47,19 @@ def tire_force(tr, k, plane, pos, vel, out, diag):
     vn = r0 * nx + r1 * ny + r2 * nz
     delta_rate = -vn
     fs, _, es = table_value(tr.table_x[k], tr.table_f[k], tr.table_len[k], delta)
-    ramp = min(1.0, delta / tr.damping_onset[k])
-    fn = fs + tr.damping[k] * ramp * delta_rate
+    ramp = min(1.0, delta / par[_ONSET])
+    fn = fs + par[_DAMPING] * ramp * delta_rate
     if fn <= 0.0:
         return es, fs * delta_rate, 0.0
-    ax = tr.roll_axis[k]
-    an = ax[0] * nx + ax[1] * ny + ax[2] * nz
-    t0, t1, t2 = ax[0] - an * nx, ax[1] - an * ny, ax[2] - an * nz
+    a0, a1, a2 = par[_ROLL], par[_ROLL + 1], par[_ROLL + 2]
+    an = a0 * nx + a1 * ny + a2 * nz
+    t0, t1, t2 = a0 - an * nx, a1 - an * ny, a2 - an * nz
     tl = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
     t0, t1, t2 = t0 / tl, t1 / tl, t2 / tl
     spin = vel[3]
     w0, w1, w2 = r0 - vn * nx - spin * t0, r1 - vn * ny - spin * t1, r2 - vn * nz - spin * t2
-    sl = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2 + tr.slip_velocity[k] ** 2)
-    mu = tr.friction[k]
+    sl = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2 + par[_SLIP_V] ** 2)
+    mu = par[_FRICTION]
     ft0, ft1, ft2 = -mu * fn * w0 / sl, -mu * fn * w1 / sl, -mu * fn * w2 / sl
     out[0], out[1], out[2] = fn * nx + ft0, fn * ny + ft1, fn * nz + ft2
     out[3] = -(ft0 * t0 + ft1 * t1 + ft2 * t2)

@@ -5,7 +5,10 @@ Layout for speed: every weight matrix is stored transposed (input-major), so eac
 of axpys over a contiguous row that the compiler vectorises, and tanh (and the sigmoid through it)
 is evaluated in arithmetic alone (`tanh_arith`), which vectorises too, where the library's tanh and
 exp are one call per element. NumPy's error model: Python's checks every division for zero, and
-the branch stops the vectorisation. Same map as torch to round-off (tested)."""
+the branch stops the vectorisation. The weights, biases and the latent state are float32, the
+precision torch trained them in: twice the lanes per vector instruction, about half the time of a
+float64 pass. The normalisation and the outputs stay float64. Same map as torch (float64) to 1e-5 of
+the outputs (tested)."""
 
 from __future__ import annotations
 
@@ -19,8 +22,8 @@ NET_ARRAYS = ("w_ih", "w_hh", "b_ih", "b_hh", "w1", "b1", "w2", "b2", "x_mean", 
 
 
 class NeuralNet(NamedTuple):
-    """Frozen weights (float64), transposed, and normalisation: inputs x_n = (x - x_mean) / x_std,
-    outputs y = y_mean + y_std y_n. H hidden, `width` head units."""
+    """Frozen weights and biases (float32), transposed, and normalisation (float64): inputs
+    x_n = (x - x_mean) / x_std, outputs y = y_mean + y_std y_n. H hidden, `width` head units."""
     wt_ih: np.ndarray   # (n_in, 3 H): reset, update, new gates (torch's order)
     wt_hh: np.ndarray   # (H, 3 H)
     b_ih: np.ndarray    # (3 H,)
@@ -37,6 +40,7 @@ class NeuralNet(NamedTuple):
 
 
 class NeuralScratch(NamedTuple):
+    """Mutable, float32."""
     h: np.ndarray       # (H,) latent state
     xn: np.ndarray      # (n_in,)
     gi: np.ndarray      # (3 H,)
@@ -48,16 +52,19 @@ def net_from_arrays(arrays: dict) -> NeuralNet:
     """The runtime net of an artifact's arrays (NET_ARRAYS, torch's layout)."""
     a = {k: np.asarray(arrays[k], dtype=np.float64) for k in NET_ARRAYS}
     hidden = a["w_hh"].shape[1]
-    c = np.ascontiguousarray
+
+    def c(v, dtype=np.float32):
+        return np.ascontiguousarray(v, dtype=dtype)
     return NeuralNet(c(a["w_ih"].T), c(a["w_hh"].T), c(a["b_ih"]), c(a["b_hh"]), c(a["w1"][:, :hidden].T),
-                     c(a["w1"][:, hidden:].T), c(a["b1"]), c(a["w2"].T), c(a["b2"]), c(a["x_mean"]), c(a["x_std"]),
-                     c(a["y_mean"]), c(a["y_std"]))
+                     c(a["w1"][:, hidden:].T), c(a["b1"]), c(a["w2"].T), c(a["b2"]), c(a["x_mean"], np.float64),
+                     c(a["x_std"], np.float64), c(a["y_mean"], np.float64), c(a["y_std"], np.float64))
 
 
 def new_scratch(net: NeuralNet) -> NeuralScratch:
     hidden = net.wt_hh.shape[0]
-    return NeuralScratch(np.zeros(hidden), np.zeros(net.wt_ih.shape[0]), np.zeros(3 * hidden), np.zeros(3 * hidden),
-                         np.zeros(net.b1.shape[0]))
+    f = np.float32
+    return NeuralScratch(np.zeros(hidden, f), np.zeros(net.wt_ih.shape[0], f), np.zeros(3 * hidden, f),
+                         np.zeros(3 * hidden, f), np.zeros(net.b1.shape[0], f))
 
 
 TANH_CLAMP = 19.0  # |v| beyond which tanh(v) is 1 in float64 (1 - tanh(19) = 6e-17)

@@ -1,0 +1,130 @@
+"""Where a frame of the lumped ground ROMs goes: each part timed in a compiled loop over the airframe
+states of the `--scenario arrest` ROM trap (the inputs `tailhook bench rom` uses), side by side in one
+run: the whole frame, the gears (and their strut and tire kernel calls alone), the arrest net with its
+features (and the same net in float64), the hook and the arresting gear.
+
+    .venv/bin/python tools/rom_frame_profile.py [--repeats N] [--json]
+
+Per part: the median and the minimum over the repeats of the time per frame [us].
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+import numpy as np
+from numba import njit
+from scipy.spatial.transform import Rotation
+
+from fullorder.arrest import COL
+from fullorder.elements.strut import strut_force
+from fullorder.elements.tire import tire_force
+from hil.config import load_config
+from hil.roms import _recorded_inputs, load_rom
+from rom.features import arrest_features
+from rom.lumped.arresting_gear import lumped_arrest_step, lumped_engage
+from rom.lumped.hook import hook_throat, lumped_hook_step
+from rom.lumped.landing_gear import lumped_gears_step
+from rom.neural.runtime import NeuralNet, NeuralScratch, net_step, new_scratch
+from rom.runtime import FRAME_S, ground_frame, new_ground_state
+
+
+@njit(cache=True)
+def _frame(m, st, ts, xs, rs, net, scratch):
+    for k in range(ts.shape[0]):
+        ground_frame(m, st, ts[k], xs[k], rs[k])
+
+
+@njit(cache=True)
+def _gears(m, st, ts, xs, rs, net, scratch):
+    for k in range(ts.shape[0]):
+        lumped_gears_step(m.landing_gears, st.gears, xs[k], rs[k], FRAME_S)
+
+
+@njit(cache=True)
+def _gear_kernels(m, st, ts, xs, rs, net, scratch):
+    """The gears' kernel calls of a frame (4 substeps x 3 gears) on fixed inputs."""
+    g = st.gears
+    sp, sv, so, tp, tv, to, plane = g.work[0], g.work[1], g.work[2], g.work[3], g.work[4], g.work[5], g.work[6]
+    qn, w, q = g.rot[0], g.rot[1], g.rot[2]
+    qn[0, 0] = qn[1, 1] = qn[2, 2] = 1.0
+    struts, tires = m.landing_gears.struts, m.landing_gears.tires
+    n = max(1, int(round(FRAME_S / m.landing_gears.substep_s)))
+    for k in range(ts.shape[0]):
+        for i in range(n):
+            for j in range(3):
+                sp[8], tp[2] = 1.0 + 1e-3 * i, 0.2 + 1e-3 * j
+                strut_force(struts, j, sp, sv, qn, w, q, so, g.diag[0])
+                tire_force(tires, j, plane, tp, tv, to, g.diag[1])
+
+
+@njit(cache=True)
+def _arrest_net(m, st, ts, xs, rs, net, scratch):
+    for k in range(ts.shape[0]):
+        arrest_features(xs[k], rs[k], m.pivot_b, m.throat_b, 0.0, 10.0, m.sheave_half_span_m, 2.0e4, st.x_arrest)
+        net_step(net, scratch, st.x_arrest, st.y_arrest)
+
+
+@njit(cache=True)
+def _hook(m, st, ts, xs, rs, net, scratch):
+    for k in range(ts.shape[0]):
+        hook_throat(m.hook, st.hook, xs[k], rs[k])
+        lumped_hook_step(m.hook, st.hook, xs[k], rs[k], st.hook_force, FRAME_S)
+
+
+@njit(cache=True)
+def _arresting_gear(m, st, ts, xs, rs, net, scratch):
+    """Engaged at the first state's throat, pulled along the recorded path."""
+    for k in range(ts.shape[0]):
+        hook_throat(m.hook, st.hook, xs[k], rs[k])
+        lumped_arrest_step(m.arresting_gear, st.gear, st.hook.throat[:3], st.hook.throat[3:], FRAME_S, st.hook_force)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=20)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    cfg = load_config()
+    rom = load_rom(None, cfg)
+    m = rom.model
+    _, res = _recorded_inputs(cfg, rom)
+    log = res.log
+    xs = np.ascontiguousarray(np.column_stack([log[:, COL["x_m"]:COL["x_m"] + 6], log[:, COL["quat_w"]:COL["quat_w"] + 4],
+                                               log[:, COL["p_rps"]:COL["p_rps"] + 3]]))
+    q = xs[:, 6:10]
+    rs = np.ascontiguousarray(Rotation.from_quat(np.column_stack([q[:, 1:], q[:, :1]])).as_matrix())
+    ts = log[:, COL["t_s"]].copy()
+    yaw0 = float(np.arctan2(rs[0, 1, 0], rs[0, 0, 0]))
+    setting = cfg.arresting_gear["engine"]["weight_setting_kg"]
+    net64 = NeuralNet(*(np.asarray(a, np.float64) for a in m.arrest))
+    parts = {"frame": (_frame, m.arrest), "gears": (_gears, m.arrest), "gear kernels": (_gear_kernels, m.arrest),
+             "arrest net": (_arrest_net, m.arrest), "arrest net, float64": (_arrest_net, net64),
+             "hook": (_hook, m.arrest), "arresting gear": (_arresting_gear, m.arrest)}
+    times = {name: [] for name in parts}
+    for r in range(args.repeats + 1):
+        for name, (fn, net) in parts.items():
+            st = new_ground_state(m, yaw0, setting)
+            if fn is _arresting_gear:
+                hook_throat(m.hook, st.hook, xs[0], rs[0])
+                lumped_engage(m.arresting_gear, st.gear, st.hook.throat[0], st.hook.throat)
+            scratch = new_scratch(net)
+            scratch = NeuralScratch(*(np.zeros_like(a, dtype=net.wt_hh.dtype) for a in scratch))
+            t0 = time.perf_counter_ns()
+            fn(m, st, ts, xs, rs, net, scratch)
+            if r:  # the first round compiles
+                times[name].append((time.perf_counter_ns() - t0) / ts.size / 1e3)
+    out = {name: {"us_median": statistics.median(v), "us_min": min(v)} for name, v in times.items()}
+    if args.json:
+        print(json.dumps({"frames": int(ts.size), "parts": out}))
+        return
+    print(f"{ts.size} frames of the --scenario arrest ROM trap, {args.repeats} repeats; us per frame")
+    for name, v in out.items():
+        print(f"  {name:22s} median {v['us_median']:6.2f}  min {v['us_min']:6.2f}")
+
+
+if __name__ == "__main__":
+    main()
