@@ -51,14 +51,23 @@ def load_rom(path, cfg: Config, neural_gears: bool = False) -> LoadedRom:
     return LoadedRom(model, art, str(p), art.meta["provenance"]["model_hash"] == cfg.digest())
 
 
-def _recorded_inputs(cfg: Config, rom: LoadedRom):
-    """A ROM trap of the `--scenario arrest` case, its airframe states as frame inputs."""
+def recorded_frames(cfg: Config, rom: LoadedRom):
+    """A ROM trap of the `--scenario arrest` case (compiling and warming up the frame), and its logged
+    airframe states as frame inputs: (handover, ts (n,) [s], xs (n, 13) rom/features layout,
+    rs (n, 3, 3) body -> frame)."""
+    from fullorder.arrest import COL
+    from scipy.spatial.transform import Rotation
+
     from .scenario.arrest import handover_at_threshold
     from .scenario.rom_trap import run_trap_rom
 
     handover = handover_at_threshold(cfg)
-    res = run_trap_rom(cfg, handover, rom.model)
-    return handover, res
+    log = run_trap_rom(cfg, handover, rom.model).log
+    xs = np.ascontiguousarray(np.column_stack([log[:, COL["x_m"]:COL["x_m"] + 6], log[:, COL["quat_w"]:COL["quat_w"] + 4],
+                                               log[:, COL["p_rps"]:COL["p_rps"] + 3]]))
+    q = xs[:, 6:10]
+    rs = np.ascontiguousarray(Rotation.from_quat(np.column_stack([q[:, 1:], q[:, :1]])).as_matrix())
+    return handover, log[:, COL["t_s"]].copy(), xs, rs
 
 
 def warm_up_fullorder(cfg: Config, handover) -> None:
@@ -73,19 +82,10 @@ def bench_rom(cfg: Config, rom: LoadedRom, repeats: int = 3) -> dict:
     """One frame of every ground ROM: per-frame wall time called from Python on a handle (what a
     Python loop pays) and in a compiled loop; and the whole `--scenario arrest` trap with the full-order model
     (partitioned) against the ROM, same machine, same run."""
-    from fullorder.arrest import COL
-    from scipy.spatial.transform import Rotation
-
     from .scenario.arrest import run_trap
     from .scenario.rom_trap import ROM_FRAME_S, run_trap_rom
 
-    handover, res = _recorded_inputs(cfg, rom)  # compiles and warms up
-    log = res.log
-    xs = np.ascontiguousarray(np.column_stack([log[:, COL["x_m"]:COL["x_m"] + 6], log[:, COL["quat_w"]:COL["quat_w"] + 4],
-                                               log[:, COL["p_rps"]:COL["p_rps"] + 3]]))
-    q = xs[:, 6:10]
-    rs = np.ascontiguousarray(Rotation.from_quat(np.column_stack([q[:, 1:], q[:, :1]])).as_matrix())
-    ts = log[:, COL["t_s"]].copy()
+    handover, ts, xs, rs = recorded_frames(cfg, rom)
     setting = cfg.arresting_gear["engine"]["weight_setting_kg"]
     yaw0 = float(np.arctan2(rs[0, 1, 0], rs[0, 0, 0]))
     per_frame = []

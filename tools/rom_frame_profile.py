@@ -17,13 +17,11 @@ import time
 
 import numpy as np
 from numba import njit
-from scipy.spatial.transform import Rotation
 
-from fullorder.arrest import COL
 from fullorder.elements.strut import strut_force
 from fullorder.elements.tire import tire_force
 from hil.config import load_config
-from hil.roms import _recorded_inputs, load_rom
+from hil.roms import load_rom, recorded_frames
 from rom.features import arrest_features
 from rom.lumped.arresting_gear import lumped_arrest_step, lumped_engage
 from rom.lumped.hook import hook_throat, lumped_hook_step
@@ -91,13 +89,7 @@ def main() -> None:
     cfg = load_config()
     rom = load_rom(None, cfg)
     m = rom.model
-    _, res = _recorded_inputs(cfg, rom)
-    log = res.log
-    xs = np.ascontiguousarray(np.column_stack([log[:, COL["x_m"]:COL["x_m"] + 6], log[:, COL["quat_w"]:COL["quat_w"] + 4],
-                                               log[:, COL["p_rps"]:COL["p_rps"] + 3]]))
-    q = xs[:, 6:10]
-    rs = np.ascontiguousarray(Rotation.from_quat(np.column_stack([q[:, 1:], q[:, :1]])).as_matrix())
-    ts = log[:, COL["t_s"]].copy()
+    _, ts, xs, rs = recorded_frames(cfg, rom)
     yaw0 = float(np.arctan2(rs[0, 1, 0], rs[0, 0, 0]))
     setting = cfg.arresting_gear["engine"]["weight_setting_kg"]
     net64 = NeuralNet(*(np.asarray(a, np.float64) for a in m.arrest))
