@@ -217,10 +217,10 @@ def _to_frame(r, y, sign, out):
 
 
 @njit(cache=True, inline="always")
-def _wire_ahead(model, x, r, start):
-    xt = x[0] + r[0, 0] * model.throat_b[0] + r[0, 1] * model.throat_b[1] + r[0, 2] * model.throat_b[2]
-    for k in range(max(start, 0), model.wires_x_m.shape[0]):
-        if model.wires_x_m[k] > xt - PASSED_WIRE_M:
+def _wire_ahead(throat_b, wires, x, r, start):
+    xt = x[0] + r[0, 0] * throat_b[0] + r[0, 1] * throat_b[1] + r[0, 2] * throat_b[2]
+    for k in range(max(start, 0), wires.shape[0]):
+        if wires[k] > xt - PASSED_WIRE_M:
             return k
     return -1
 
@@ -240,88 +240,93 @@ def _gear_frame(net, model, st, g, e, t, x, r):
 
 
 @njit(cache=True, inline="always")
-def _catch(model, st):
-    """Engagement at the wire lines the deployed hook's throat has crossed since the last frame:
-    caught with it at or below the pendant's height (frame z at or below it: z down), else flown
-    over; the cables then pay out from the lumped hook's throat."""
-    wires = model.wires_x_m
-    while st.engaged[0] == 0 and 0 <= st.next_wire[0] < wires.shape[0] and st.throat[0] > wires[st.next_wire[0]]:
-        k = st.next_wire[0]
-        if st.throat[2] >= model.arresting_gear.sheave_z_m:
-            lumped_engage(model.arresting_gear, st.gear, wires[k], st.hook.throat)
-            st.engaged[0] = 1
-            st.wire[0] = k
+def _catch(wires, throat, engaged, next_wire, wire, gear_m, gear_s, hook_s):
+    """Engagement at the wire lines (wires [m]) the deployed hook's throat (st.throat) has crossed
+    since the last frame: caught with it at or below the pendant's height (frame z at or below it:
+    z down), else flown over; the cables then pay out from the lumped hook's throat."""
+    while engaged[0] == 0 and 0 <= next_wire[0] < wires.shape[0] and throat[0] > wires[next_wire[0]]:
+        k = next_wire[0]
+        if throat[2] >= gear_m.sheave_z_m:
+            lumped_engage(gear_m, gear_s, wires[k], hook_s.throat)
+            engaged[0] = 1
+            wire[0] = k
         else:
-            st.next_wire[0] = k + 1
+            next_wire[0] = k + 1
 
 
 @njit(cache=True, inline="always")
-def _arrest_frame(model, st, x, r):
-    """The lumped gear's pull on the throat of the lumped hook, which passes it (with the deck's
-    force on its point and the hold-down's reaction) to the airframe: the arrest's wrench (frame,
-    moment about the CG) and load diagnostics."""
-    lumped_arrest_step(model.arresting_gear, st.gear, st.hook.throat[:3], st.hook.throat[3:], FRAME_S, st.hook_force)
-    lumped_hook_step(model.hook, st.hook, x, r, st.hook_force, FRAME_S)
-    f = st.hook_force
+def _arrest_frame(hook_m, hook_s, gear_m, gear_s, x, r, f, cw, d):
+    """The lumped gear's pull f (st.hook_force) on the throat of the lumped hook, which passes it
+    (with the deck's force on its point and the hold-down's reaction) to the airframe: the arrest's
+    wrench (frame, moment about the CG) into cw (st.component_wrench) and its load diagnostics into
+    d (st.diag)."""
+    throat = hook_s.throat
+    lumped_arrest_step(gear_m, gear_s, throat[:3], throat[3:], FRAME_S, f)
+    lumped_hook_step(hook_m, hook_s, x, r, f, FRAME_S)
+    hw = hook_s.wrench
     for i in range(6):
-        st.component_wrench[3, i] = st.hook.wrench[i]
+        cw[3, i] = hw[i]
     base = 3 * (N_GEAR_OUT - 6)
-    g = st.gear
-    d = st.diag
     d[base] = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])
-    d[base + 1], d[base + 2] = g.tension[0], g.tension[1]
-    d[base + 3], d[base + 4] = g.purchase[0], g.purchase[1]
-    d[base + 5] = g.crosshead[0]
-    d[base + HOOK_PITCH] = st.hook.angle[0] - model.hook.deployed_rad  # negative: swung up
-    d[base + POINT_HEIGHT] = -st.hook.point[2]
+    d[base + 1], d[base + 2] = gear_s.tension[0], gear_s.tension[1]
+    d[base + 3], d[base + 4] = gear_s.purchase[0], gear_s.purchase[1]
+    d[base + 5] = gear_s.crosshead[0]
+    d[base + HOOK_PITCH] = hook_s.angle[0] - hook_m.deployed_rad  # negative: swung up
+    d[base + POINT_HEIGHT] = -hook_s.point[2]
 
 
 @njit(cache=True, inline="always")
-def _lumped_gears_frame(model, st, x, r):
-    """The lumped gears over the coming frame: their wrenches (frame) and loads."""
-    g = st.gears
-    lumped_gears_step(model.landing_gears, g, x, r, FRAME_S)
+def _lumped_gears_frame(gears_m, g, x, r, cw, d):
+    """The lumped gears over the coming frame: their wrenches (frame) into cw (st.component_wrench)
+    and loads into d (st.diag)."""
+    lumped_gears_step(gears_m, g, x, r, FRAME_S)
     n = N_GEAR_OUT - 6
+    gw, gl = g.wrench, g.load
     for k in range(3):
         for i in range(6):
-            st.component_wrench[k, i] = g.wrench[k, i]
+            cw[k, i] = gw[k, i]
         for i in range(n):
-            st.diag[k * n + i] = g.load[k, i]
+            d[k * n + i] = gl[k, i]
 
 
 @njit(cache=True)
 def ground_frame(model, st, t, x, r):
     """One frame of every ground ROM at scenario time t [s] for the airframe state x (13, rom/features)
     with attitude matrix r (body -> frame): st.wrench, st.component_wrench and st.diag."""
-    st.throat[0], st.throat[1], st.throat[2], st.throat[3], st.throat[4], st.throat[5] = _point(x, r, model.throat_b)
+    # Each component's model and state taken out once, and the helpers given what they use, never the
+    # whole model or state: taking a NamedTuple out of another, or passing one on, counts a reference
+    # per array in it each time (a fifth of the frame when the helpers took the model and state).
+    hook_m, hook_s, gear_m, gear_s, wires = model.hook, st.hook, model.arresting_gear, st.gear, model.wires_x_m
+    gears_m, gears_s, throat, cw, d = model.landing_gears, st.gears, st.throat, st.component_wrench, st.diag
+    throat[0], throat[1], throat[2], throat[3], throat[4], throat[5] = _point(x, r, model.throat_b)
     if st.wire[0] == -2:
-        st.wire[0] = _wire_ahead(model, x, r, 0)
+        st.wire[0] = _wire_ahead(model.throat_b, wires, x, r, 0)
         st.next_wire[0] = 0
-        while st.next_wire[0] < model.wires_x_m.shape[0] and model.wires_x_m[st.next_wire[0]] < st.throat[0]:
+        while st.next_wire[0] < wires.shape[0] and wires[st.next_wire[0]] < throat[0]:
             st.next_wire[0] += 1
     elif st.engaged[0] == 0 and st.wire[0] >= 0:
-        st.wire[0] = _wire_ahead(model, x, r, st.wire[0])
-    hook_throat(model.hook, st.hook, x, r)
-    _catch(model, st)
+        st.wire[0] = _wire_ahead(model.throat_b, wires, x, r, st.wire[0])
+    hook_throat(hook_m, hook_s, x, r)
+    _catch(wires, throat, st.engaged, st.next_wire, st.wire, gear_m, gear_s, hook_s)
     if model.neural_gears:
         _gear_frame(model.nose, model, st, 0, 0, t, x, r)
         _gear_frame(model.main, model, st, 1, 1, t, x, r)
         _gear_frame(model.main, model, st, 2, 1, t, x, r)
     else:
-        _lumped_gears_frame(model, st, x, r)
-    x_wire = model.wires_x_m[st.wire[0]] if st.wire[0] >= 0 else np.nan
+        _lumped_gears_frame(gears_m, gears_s, x, r, cw, d)
+    x_wire = wires[st.wire[0]] if st.wire[0] >= 0 else np.nan
+    xa, ya = st.x_arrest, st.y_arrest
     arrest_features(x, r, model.pivot_b, model.throat_b, st.yaw0[0], x_wire, model.sheave_half_span_m,
-                    st.weight_setting_kg[0], st.x_arrest)
-    st.x_arrest[PAST_WIRE] = max(st.x_arrest[PAST_WIRE], model.past_wire_floor_m)
-    _check_envelope(st.outside, st.first_outside_t, st.first_outside_feature, 3, t, st.x_arrest, model.arrest_lo,
+                    st.weight_setting_kg[0], xa)
+    xa[PAST_WIRE] = max(xa[PAST_WIRE], model.past_wire_floor_m)
+    _check_envelope(st.outside, st.first_outside_t, st.first_outside_feature, 3, t, xa, model.arrest_lo,
                     model.arrest_hi)
-    net_step(model.arrest, st.scratch[3], st.x_arrest, st.y_arrest)
-    base = 3 * (N_GEAR_OUT - 6)
-    st.diag[base + NET_HOOK_STRESS] = st.y_arrest[6 + NET_HOOK_STRESS]
-    _arrest_frame(model, st, x, r)
+    net_step(model.arrest, st.scratch[3], xa, ya)
+    d[3 * (N_GEAR_OUT - 6) + NET_HOOK_STRESS] = ya[6 + NET_HOOK_STRESS]
+    _arrest_frame(hook_m, hook_s, gear_m, gear_s, x, r, st.hook_force, cw, d)
+    w = st.wrench
     for i in range(6):
-        st.wrench[i] = (st.component_wrench[0, i] + st.component_wrench[1, i] + st.component_wrench[2, i]
-                        + st.component_wrench[3, i])
+        w[i] = cw[0, i] + cw[1, i] + cw[2, i] + cw[3, i]
 
 
 def envelope_report(st: GroundState, t_s: float | None = None) -> dict:
