@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit
 
 from rom.handle import new_handle
+from rom.runtime import ground_frame
 
 from ..airframe.dynamics import airframe_wrench
 from ..airframe.rigid_body import QUAT, RATE, VEL
@@ -28,7 +29,7 @@ from ..scenario.arrest import _rz, handover_from_approach
 from ..scenario.build import build_approach
 from ..scenario.phases import PHASE_BOLTER, PHASE_DESCENT, PHASE_THRESHOLD
 from ..scenario.rom_trap import (BOLTER, CONTINUE, DIVERGED, ROM_FRAME_S, STOPPED, new_trap_scratch, trap_advance,
-                                 trap_observe, trap_setup)
+                                 trap_inputs, trap_outcome, trap_setup)
 from ..scenario.simulation import airborne_frame
 
 TRUTH_CHANNELS = (
@@ -86,7 +87,9 @@ def trap_step(rom, ground, af, surfaces, wind, x, thrust, throttle, dt, k, sc, s
     RK4 step, then TRUTH into out. thrust: (1,) N, advanced in place. Returns rom_trap's outcome
     code or CONTINUE."""
     t = k * dt
-    code = trap_observe(rom, ground, x, t, sc, stop_speed, length_m)
+    trap_inputs(x, sc.x13, sc.r)
+    ground_frame(rom, ground, t, sc.x13, sc.r)
+    code = trap_outcome(t, sc.x13, ground.wrench, ground.engaged, sc.events, stop_speed, length_m)
     if code == CONTINUE:
         thrust[0] = trap_advance(af, ground, surfaces, wind, x, thrust[0], throttle, dt, t, sc)
     t_since = (k + 1) * dt

@@ -102,27 +102,32 @@ CONTINUE = -1
 
 
 @njit(cache=True, inline="always")
-def trap_observe(rom, st, x, t, sc, stop_speed, length_m):
-    """The ROMs' frame at the airframe state x (flight model layout, landing-area frame) at time t
-    after the handover: the wrench in st, engagement in sc.events. Returns the outcome (STOPPED,
-    BOLTER, DIVERGED) or CONTINUE."""
-    x13, r = sc.x13, sc.r
+def trap_inputs(x, x13, r):
+    """The ROMs' inputs of the airframe state x (flight model layout, landing-area frame): x13 (13,
+    rom/features layout) and its attitude r (body -> frame). The frame is then
+    rom.runtime.ground_frame(rom, ground, t, x13, r), called by the loop itself: an inlined helper
+    taking the ROMs' model and state counts a reference per array in them on every frame."""
     quat_to_dcm(x, QUAT, r)
     for i in range(3):
         x13[i] = x[i]
         x13[3 + i] = r[i, 0] * x[VEL] + r[i, 1] * x[VEL + 1] + r[i, 2] * x[VEL + 2]
     for i in range(7):
         x13[6 + i] = x[QUAT + i]
-    ground_frame(rom, st, t, x13, r)
-    ev = sc.events
-    if np.isnan(ev[0]) and st.engaged[0] == 1:
+
+
+@njit(cache=True, inline="always")
+def trap_outcome(t, x13, wrench, engaged, ev, stop_speed, length_m):
+    """After the ROMs' frame at time t after the handover (wrench: GroundState.wrench, engaged:
+    GroundState.engaged): engagement into ev (TrapScratch.events); returns the outcome (STOPPED,
+    BOLTER, DIVERGED) or CONTINUE."""
+    if np.isnan(ev[0]) and engaged[0] == 1:
         ev[0], ev[1] = t, x13[0]
         ev[2] = math.sqrt(x13[3] ** 2 + x13[4] ** 2 + x13[5] ** 2)
     finite = True
     for i in range(13):
         finite = finite and math.isfinite(x13[i])
     for i in range(6):
-        finite = finite and math.isfinite(st.wrench[i])
+        finite = finite and math.isfinite(wrench[i])
     if not finite:
         return DIVERGED
     if not np.isnan(ev[0]) and x13[3] < stop_speed:
@@ -135,7 +140,7 @@ def trap_observe(rom, st, x, t, sc, stop_speed, length_m):
 
 @njit(cache=True, inline="always")
 def trap_advance(af, st, surfaces, wind, x, thrust, throttle, dt, t, sc):
-    """One RK4 step of the airframe with the ground wrench of the last trap_observe; returns the
+    """One RK4 step of the airframe with the ground wrench of the last ROM frame; returns the
     engine's new thrust [N]."""
     thrust = spool(thrust, throttle, af.thrust_mil, af.spool_tau, dt)
     r, ext = sc.r, sc.ext
@@ -153,9 +158,12 @@ def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stri
     rows, outcome = 0, TIME_LIMIT
     sc.events[0] = np.nan
     k = 0
+    x13, r, ev = sc.x13, sc.r, sc.events
     for k in range(n_max + 1):
         t = k * dt
-        code = trap_observe(rom, st, x, t, sc, stop_speed, length_m)
+        trap_inputs(x, x13, r)
+        ground_frame(rom, st, t, x13, r)
+        code = trap_outcome(t, x13, st.wrench, st.engaged, ev, stop_speed, length_m)
         done = code != CONTINUE
         if done:
             outcome = code
