@@ -12,7 +12,7 @@ import numpy as np
 
 from rom.artifact import Artifact, ArtifactError
 from rom.handle import new_handle
-from rom.runtime import GroundRom, ground_frames, handle_frame, load_ground_rom, new_ground_state
+from rom.runtime import FRAME_S, GroundRom, ground_frames, handle_frame, load_ground_rom, new_ground_state
 
 from .config import Config
 
@@ -52,9 +52,11 @@ def load_rom(path, cfg: Config, neural_gears: bool = False) -> LoadedRom:
 
 
 def recorded_frames(cfg: Config, rom: LoadedRom):
-    """A ROM trap of the `--scenario arrest` case (compiling and warming up the frame), and its logged
-    airframe states as frame inputs: (handover, ts (n,) [s], xs (n, 13) rom/features layout,
-    rs (n, 3, 3) body -> frame)."""
+    """A ROM trap of the `--scenario arrest` case (compiling and warming up the frame), logged at
+    every frame, and its airframe states as frame inputs: (handover, ts (n,) [s], xs (n, 13)
+    rom/features layout, rs (n, 3, 3) body -> frame). Every frame, not the log's usual interval: fed
+    a state every 2 ms as 1 ms frames, the gears saw the airframe move twice as far as its velocity
+    says, and the nose gear's axle blew up every 40 frames or so (and restarted)."""
     from fullorder.arrest import COL
     from scipy.spatial.transform import Rotation
 
@@ -62,7 +64,7 @@ def recorded_frames(cfg: Config, rom: LoadedRom):
     from .scenario.rom_trap import run_trap_rom
 
     handover = handover_at_threshold(cfg)
-    log = run_trap_rom(cfg, handover, rom.model).log
+    log = run_trap_rom(cfg.with_value("scenario", "arrest.log_interval_s", FRAME_S), handover, rom.model).log
     xs = np.ascontiguousarray(np.column_stack([log[:, COL["x_m"]:COL["x_m"] + 6], log[:, COL["quat_w"]:COL["quat_w"] + 4],
                                                log[:, COL["p_rps"]:COL["p_rps"] + 3]]))
     q = xs[:, 6:10]
@@ -115,6 +117,6 @@ def bench_rom(cfg: Config, rom: LoadedRom, repeats: int = 3) -> dict:
     rom_wall = statistics.median(rom_walls)
     return {"benchmark": "rom", "kind": rom.artifact.kind, "components": rom.describe()["components"],
             "artifact": rom.path, "frame_s": ROM_FRAME_S,
-            "frames": int(us.size), "frame_us_median": float(np.median(us)), "frame_us_p99": float(np.percentile(us, 99)),
+            "frames": int(ts.size), "frame_us_median": float(np.median(us)), "frame_us_p99": float(np.percentile(us, 99)),
             "frame_us_compiled": float(statistics.median(compiled)) / 1e3, "case": "scenario arrest",
             "fullorder_wall_s": fom_wall, "rom_wall_s": rom_wall, "speedup_vs_fullorder": fom_wall / rom_wall}
