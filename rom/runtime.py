@@ -293,9 +293,10 @@ def _lumped_gears_frame(gears_m, g, x, r, cw, d):
 def ground_frame(model, st, t, x, r):
     """One frame of every ground ROM at scenario time t [s] for the airframe state x (13, rom/features)
     with attitude matrix r (body -> frame): st.wrench, st.component_wrench and st.diag."""
-    # Each component's model and state taken out once, and the helpers given what they use, never the
-    # whole model or state: taking a NamedTuple out of another, or passing one on, counts a reference
-    # per array in it each time (a fifth of the frame when the helpers took the model and state).
+    # Each component's model and state taken out once, and the lumped path's helpers given what they
+    # use, not the whole model or state: taking a NamedTuple out of another, or passing one on, counts
+    # a reference per array in it each time (a fifth of the frame when the helpers took the model and
+    # state). The neural gears' _gear_frame, for comparison only, still takes them.
     hook_m, hook_s, gear_m, gear_s, wires = model.hook, st.hook, model.arresting_gear, st.gear, model.wires_x_m
     gears_m, gears_s, throat, cw, d = model.landing_gears, st.gears, st.throat, st.component_wrench, st.diag
     throat[0], throat[1], throat[2], throat[3], throat[4], throat[5] = _point(x, r, model.throat_b)

@@ -26,7 +26,7 @@ from rom.features import arrest_features
 from rom.lumped.arresting_gear import lumped_arrest_step, lumped_engage
 from rom.lumped.hook import hook_throat, lumped_hook_step
 from rom.lumped.landing_gear import lumped_gears_step
-from rom.neural.runtime import NeuralNet, NeuralScratch, net_step, new_scratch
+from rom.neural.runtime import NeuralNet, net_step, new_scratch
 from rom.runtime import FRAME_S, ground_frame, new_ground_state
 
 
@@ -104,7 +104,6 @@ def main() -> None:
                 hook_throat(m.hook, st.hook, xs[0], rs[0])
                 lumped_engage(m.arresting_gear, st.gear, st.hook.throat[0], st.hook.throat)
             scratch = new_scratch(net)
-            scratch = NeuralScratch(*(np.zeros_like(a, dtype=net.wt_hh.dtype) for a in scratch))
             t0 = time.perf_counter_ns()
             fn(m, st, ts, xs, rs, net, scratch)
             if r:  # the first round compiles

@@ -40,7 +40,7 @@ class NeuralNet(NamedTuple):
 
 
 class NeuralScratch(NamedTuple):
-    """Mutable, float32."""
+    """Mutable, in the weights' precision."""
     h: np.ndarray       # (H,) latent state
     xn: np.ndarray      # (n_in,)
     gi: np.ndarray      # (3 H,)
@@ -62,7 +62,7 @@ def net_from_arrays(arrays: dict) -> NeuralNet:
 
 def new_scratch(net: NeuralNet) -> NeuralScratch:
     hidden = net.wt_hh.shape[0]
-    f = np.float32
+    f = net.wt_hh.dtype  # the weights' precision (float32 from net_from_arrays)
     return NeuralScratch(np.zeros(hidden, f), np.zeros(net.wt_ih.shape[0], f), np.zeros(3 * hidden, f),
                          np.zeros(3 * hidden, f), np.zeros(net.b1.shape[0], f))
 
