@@ -98,8 +98,8 @@ def _trap_text(s: dict) -> str:
             f"NOT stopped within the time limit ({s['stopping_distance_m']:.1f} m travelled)")
     lo, hi = s["vertical_accel_range_mps2"]
     rom = s.get("rom")
-    model = (f"ROM {rom['artifact']}: gears {rom['components']['gears']}, arresting gear and hook lumped full-order, "
-             f"hook stress neural" if rom else f"{s['coupling']} full-order model, {s['dofs']} dofs")
+    model = (f"ROM {rom['artifact']}: " + ", ".join(f"{k} {v}" for k, v in rom["components"].items())
+             if rom else f"{s['coupling']} full-order model, {s['dofs']} dofs")
     energy = ("" if s["energy_balance_error"] is None else
               f"; energy balance error {100 * s['energy_balance_error']:.3f} %")
     env = ""
@@ -115,7 +115,8 @@ def _trap_text(s: dict) -> str:
         f"trap ({model}): wire {s['wire']} engaged at t = "
         f"{s['t_engage_s']:.3f} s at {s['engaging_speed_mps']:.1f} m/s; {stop}\n"
         f"  peak hook load {s['peak_hook_load_kN']:.0f} kN ({s['peak_hook_load_10hz_kN']:.0f} kN at 10 Hz), peak deceleration {s['peak_decel_mps2']:.1f} m/s^2 "
-        f"(vertical {lo:+.1f}..{hi:+.1f} m/s^2), max hook stress {s['max_hook_stress_MPa']:.0f} MPa\n"
+        f"(vertical {lo:+.1f}..{hi:+.1f} m/s^2), max hook stress "
+        f"{'not modelled' if s['max_hook_stress_MPa'] is None else format(s['max_hook_stress_MPa'], '.0f') + ' MPa'}\n"
         f"  tire peaks: main left {s['peak_mlg_left_kN']:.0f} kN, main right {s['peak_mlg_right_kN']:.0f} kN, "
         f"nose {s['peak_nlg_kN']:.0f} kN{energy}\n"
         f"  {'ROM trap (threshold to stop)' if rom else 'full-order arrest (engagement to stop)'}: {s['wall_s']:.2f} s "
@@ -311,9 +312,9 @@ def cmd_train(args) -> int:
 
     say = lambda m: print(m, file=sys.stderr)  # noqa: E731  (stderr: the JSON stays alone on stdout)
 
-    def progress(rom: str, epoch: int, epochs: int, loss: float) -> None:
-        print(f"\r{rom}: epoch {epoch}/{epochs}, loss {loss:.4g}", end="\n" if epoch == epochs else "",
-              file=sys.stderr, flush=True)
+    def progress(rom: str, epoch: int, epochs: int, loss: float | None = None) -> None:
+        what = f"epoch {epoch}/{epochs}, loss {loss:.4g}" if loss is not None else f"full-order run {epoch}/{epochs}"
+        print(f"\r{rom}: {what}", end="\n" if epoch == epochs else "", file=sys.stderr, flush=True)
 
     t0 = time.perf_counter()
     meta = train_artifact(_load(args), args.data, args.kind, args.out, heldout=args.heldout,
@@ -323,8 +324,13 @@ def cmd_train(args) -> int:
            "training": meta["training"], "validation": meta["validation"]}
     lines = [f"{args.kind} ROMs written to {args.out} in {out['wall_s']:.0f} s"]
     for rom, rec in meta["training"].items():
-        lines.append(f"  {rom}: {rec['parameters']} parameters (latent {rec['hidden']}, head {rec['width']}), "
-                     f"{rec['sequences']} runs, final loss {rec['final_loss']:.4g}")
+        if args.kind == "pod":
+            lines.append(f"  {rom}: {rec['modes']} modes; ECSW samples "
+                         + ", ".join(f"{rec['sampled'][k]} of {rec['elements'][k]} {k}" for k in rec["sampled"])
+                         + f"; {rec['runs']} runs, {rec['snapshots']} snapshots")
+        else:
+            lines.append(f"  {rom}: {rec['parameters']} parameters (latent {rec['hidden']}, head {rec['width']}), "
+                         f"{rec['sequences']} runs, final loss {rec['final_loss']:.4g}")
     if meta["validation"]:
         lines.append(_validation_text(meta["validation"]))
     _emit(args, out, "\n".join(lines))
@@ -469,8 +475,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--info", metavar="DIR", help="report on a dataset directory: counts, coverage, failures, size")
     tr = sub.add_parser("train", help="reduced-order models from a training dataset into one artifact file")
     tr.add_argument("data", metavar="DATA", help="training dataset directory (tailhook datagen)")
-    tr.add_argument("--kind", choices=("neural",), default="neural", help="ROM kind: neural (latent recurrent "
-                    "models of the gears and the arrest)")
+    tr.add_argument("--kind", choices=("neural", "pod"), default="neural", help="ROM kind: neural (latent "
+                    "recurrent models of the gears and the arrest) or pod (POD-ECSW of the arresting gear)")
     tr.add_argument("--out", metavar="FILE", required=True, help="artifact file to write (HDF5)")
     tr.add_argument("--heldout", metavar="DIR", help="held-out dataset: validate the trained ROMs on it and keep the "
                     "metrics in the artifact")

@@ -28,11 +28,12 @@ class LoadedRom:
     model_hash_match: bool    # trained on this configuration's full-order model
 
     def describe(self) -> dict:
+        pod = self.artifact.kind == "pod"
         return {"kind": self.artifact.kind, "artifact": self.path, "model_hash_match": self.model_hash_match,
                 "trained_on": self.artifact.meta["provenance"]["dataset"],
                 "components": {"gears": "neural" if self.model.neural_gears else "lumped full-order",
-                               "arresting gear": "lumped full-order", "hook": "lumped full-order",
-                               "hook stress": "neural"}}
+                               "arresting gear": "POD-ECSW" if pod else "lumped full-order",
+                               "hook": "lumped full-order", "hook stress": "none" if pod else "neural"}}
 
 
 def load_rom(path, cfg: Config, neural_gears: bool = False) -> LoadedRom:

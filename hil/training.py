@@ -16,7 +16,8 @@ import numpy as np
 from rom.artifact import Artifact, save_artifact
 from rom.dataset import load_manifest
 from rom.features import INPUTS, OUTPUTS, ROMS
-from rom.runtime import ground_rom_from_artifact
+from rom.pod.arresting_gear import THROAT_FEATURES
+from rom.runtime import ground_rom_from_artifact, ground_rom_from_pod_artifact
 from rom.sequences import Geometry, load_training_set
 
 from .airframe.model import hook_point_body
@@ -28,6 +29,10 @@ from .validation import public, validate_rom
 
 DEFAULT_EPOCHS = 300
 DEFAULT_SEED = 2026
+POD_STEP_S = 2.0e-4        # the full-order wire's step for the snapshots (the reduced wire's step)
+POD_SNAPSHOT_EVERY = 50    # snapshots at 100 Hz
+POD_ENERGY_TOL = 1e-8      # 1 - the energy the modes keep
+ECSW_TOL = 1e-3            # the weights' relative residual on the projected forces
 
 
 def rom_geometry(cfg: Config) -> Geometry:
@@ -44,38 +49,80 @@ def train_artifact(cfg: Config, data_dir, kind: str, out, heldout=None, epochs: 
                    progress=None) -> dict:
     """Train the ROMs of `kind` on data_dir, validate on heldout (if given), write the artifact at
     out; returns its meta."""
-    if kind != "neural":
-        raise ConfigError(f"--kind {kind}: this version trains neural ROMs only (allowed: neural)")
+    if kind not in ("neural", "pod"):
+        raise ConfigError(f"--kind {kind}: unknown ROM kind (allowed: neural, pod)")
     geo = rom_geometry(cfg)
     t0 = time.perf_counter()
     ts = load_training_set(data_dir, geo)
     if ts.model_hash != cfg.digest():
         say(f"warning: {data_dir} was made with another full-order model configuration "
             f"({ts.model_hash[:12]}, this one {cfg.digest()[:12]})")
-    say(f"training set: {', '.join(f'{r} {len(ts.sequences[r])} runs' for r in ROMS)} ({time.perf_counter() - t0:.0f} s)")
-    from rom.neural.train import train_neural
-
-    comps, records = train_neural(ts, epochs, seed, workers=workers, progress=progress)
     man = load_manifest(data_dir)
+    if kind == "neural":
+        say(f"training set: {', '.join(f'{r} {len(ts.sequences[r])} runs' for r in ROMS)} ({time.perf_counter() - t0:.0f} s)")
+        from rom.neural.train import train_neural
+
+        comps, records = train_neural(ts, epochs, seed, workers=workers, progress=progress)
+        names = {"inputs": {r: list(INPUTS[r]) for r in ROMS}, "outputs": {r: list(OUTPUTS[r]) for r in ROMS}}
+    else:
+        comps, records = train_pod(cfg, data_dir, say=say, progress=progress)
+        names = {"inputs": {"arresting_gear": list(THROAT_FEATURES)}, "outputs": {"arresting_gear": ["throat_force_N"]}}
     meta = {
         "geometry": geo.to_meta(),
         "provenance": {"dataset": str(data_dir), "dataset_hash": ts.dataset_hash, "sweep": man["sweep"]["name"],
                        "model_hash": ts.model_hash, "code_version": code_version(),
                        "created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())},
         "training": records,
-        "inputs": {r: list(INPUTS[r]) for r in ROMS},
-        "outputs": {r: list(OUTPUTS[r]) for r in ROMS},
+        **names,
         "conditions_ranges": {k: v for k, v in man["ranges"].get("landing", {}).items() if k in LANDING_KEYS},
         "validation": None,
     }
     if heldout is not None:
         say(f"validating on {heldout} ...")
-        rom = ground_rom_from_artifact(Artifact(kind, comps, meta, str(out)), arrest_setup(cfg))
+        art = Artifact(kind, comps, meta, str(out))
+        setup = arrest_setup(cfg)
+        rom = ground_rom_from_artifact(art, setup) if kind == "neural" else ground_rom_from_pod_artifact(art, setup)
         report = public(validate_rom(cfg, rom, heldout, fullorder_cases))
         meta["validation"] = {k: report[k] for k in ("dataset", "worst", "median", "speed", "speedup_vs_fullorder")}
         meta["validation"]["cases"] = [{k: c[k] for k in ("run_id", "errors")} for c in report["cases"]]
     save_artifact(out, kind, comps, meta)
     return meta
+
+
+def train_pod(cfg: Config, data_dir, energy_tol: float = POD_ENERGY_TOL, ecsw_tol: float = ECSW_TOL,
+              say=print, progress=None) -> tuple[dict, dict]:
+    """POD-ECSW of the arresting gear (rom/pod/wire.py) on the throat paths of the dataset's engaged
+    arresting-gear runs: the full-order wire along each (snapshots at 100 Hz), the basis and the
+    weights. Returns (components, training records) for the artifact."""
+    from rom.pod.arresting_gear import pod_components
+    from rom.pod.wire import engaged_paths, path_envelope, run_wire_fullorder, train_wire_rom, wire_model
+
+    setup = arrest_setup(cfg)
+    wm = wire_model(setup)
+    paths = engaged_paths(data_dir, {"arresting_gear"}, setup.wires_x_m)
+    if not paths:
+        raise ConfigError(f"{data_dir}: no engaged arresting-gear runs to reduce the arresting gear from")
+    t0 = time.perf_counter()
+    runs = []
+    for k, (_, _, path) in enumerate(paths):
+        runs.append(run_wire_fullorder(wm, path, POD_STEP_S, POD_SNAPSHOT_EVERY))
+        if progress is not None:
+            progress("arresting_gear", k + 1, len(paths))
+    t_fom = time.perf_counter() - t0
+    say(f"full-order wire along {len(paths)} throat paths: {t_fom:.0f} s")
+    rom = train_wire_rom(wm, runs, energy_tol=energy_tol, ecsw_tol=ecsw_tol, progress=say)
+    lo, hi = path_envelope([p for _, _, p in paths])
+    m = wm.model
+    record = {"runs": len(paths), "snapshots": int(sum(r.u.shape[0] for r in runs)), "modes": rom.modes,
+              "energy_tol": energy_tol, "captured": rom.captured, "ecsw_tol": ecsw_tol,
+              "ecsw_residual": rom.ecsw_residual,
+              "sampled": {k: int(v[0].size) for k, v in rom.sampled.items()},
+              "elements": {k: int(getattr(m, k).nodes.shape[0]) for k in rom.sampled},
+              "kept_whole": {k: int(getattr(m, k).nodes.shape[0]) for k in ("springs", "sheave_cables")}
+              | {"segment_contacts": int(m.segment_contacts.radius.size)},
+              "sample_dofs": int(rom.reduced.sample.n_dof), "model_dofs": int(m.n_dof),
+              "fullorder_s": t_fom, "seconds": time.perf_counter() - t0}
+    return {"arresting_gear": pod_components(rom, lo, hi)}, {"arresting_gear": record}
 
 
 def conditions_outside(meta: dict, cond: dict) -> list[str]:

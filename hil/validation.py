@@ -32,11 +32,13 @@ from .scenario.rom_trap import run_trap_rom
 METRICS = ("peak_hook_load_err", "peak_hook_load_10hz_err", "stopping_distance_err", "hook_load_nrmse",
            "gear_peak_err", "hook_stress_err", "hook_stress_10hz_err")
 ROM_REPEATS = 3  # timed ROM runs of a case for the speed-up
+SLOW_ROM_S = 10.0  # s: a ROM trap this slow is timed once
 GEAR_PEAKS = ("peak_nlg_kN", "peak_mlg_left_kN", "peak_mlg_right_kN")
 
 
-def _rel(a, b) -> float:
-    return abs(a - b) / max(abs(b), 1e-12)
+def _rel(a, b) -> float | None:
+    """|a - b| / |b|; None where the ROM does not model the quantity (a None)."""
+    return None if a is None else abs(a - b) / max(abs(b), 1e-12)
 
 
 def case_errors(rom: dict, rom_log: np.ndarray, fom: dict, fom_t: np.ndarray, fom_hook_N: np.ndarray) -> dict:
@@ -134,6 +136,8 @@ def validate_rom(cfg: Config, rom, data_dir, fullorder_cases: int = 1, progress=
                 t0 = time.perf_counter()
                 run_trap_rom(case_cfg, handover, rom)
                 rom_walls.append(time.perf_counter() - t0)
+                if rom_walls[0] > SLOW_ROM_S:  # a slow ROM (POD-ECSW): one run is the figure
+                    break
             rom_wall = statistics.median(rom_walls)
             speed.append({"run_id": rid, "fullorder_wall_s": fom_wall, "rom_wall_s": rom_wall,
                           "speedup": fom_wall / rom_wall})

@@ -7,6 +7,10 @@ case's) and `new_ground_state` preallocates its mutable state; `ground_frame(mod
 is the frame, FRAME_S long (`handle_frame` the same on a rom.handle Handle, for calls from Python).
 Frame and state layout: rom/features.py.
 
+A POD-ECSW artifact (`ground_rom_from_pod_artifact`) puts the reduced wire (rom/pod/arresting_gear.py)
+in the lumped arresting gear's place, behind one seam (arresting_gear_engage, arresting_gear_step);
+its nets are nets of no size and it has no hook stress (nan).
+
 The gears are the full-order gears stepped on their own (rom/lumped/landing_gear.py; the
 artifact's gear nets with neural_gears). The arrest's loads are physics too: the lumped arresting
 gear (rom/lumped/arresting_gear.py) pulls on the throat of the lumped hook (rom/lumped/hook.py),
@@ -33,6 +37,8 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.core import types
+from numba.extending import overload
 
 from fullorder.elements.tire import TIRE_PARAMETERS
 
@@ -44,7 +50,9 @@ from .lumped.arresting_gear import (LumpedArrestingGear, LumpedArrestState, lump
 from .lumped.hook import LumpedHook, LumpedHookState, hook_throat, lumped_hook, lumped_hook_step, new_hook_state
 from .lumped.landing_gear import (LumpedGearState, LumpedLandingGears, lumped_gears_step, lumped_landing_gears,
                                   new_gear_state)
-from .neural.runtime import NET_ARRAYS, NeuralNet, NeuralScratch, net_from_arrays, net_step, new_scratch
+from .pod.arresting_gear import (POD_ARRAYS, THROAT_FEATURES, PodArrestingGear, PodArrestState, new_pod_state,
+                                 pod_arrest_step, pod_arresting_gear_from_arrays, pod_engage, pod_for_setup)
+from .neural.runtime import NET_ARRAYS, NeuralNet, NeuralScratch, empty_net, net_from_arrays, net_step, new_scratch
 from .sequences import Geometry
 
 FRAME_S = 1.0e-3  # s, the frame every ground ROM steps at (the nets' training frame)
@@ -62,7 +70,8 @@ DIAG = {n: i for i, n in enumerate(DIAGNOSTICS)}
 
 
 class GroundRom(NamedTuple):
-    """Frozen: the nets (ROMS order), geometry [m, body frame], wires [m] and envelopes."""
+    """Frozen: the nets (ROMS order; nets of no size in a POD-ECSW set), geometry [m, body frame],
+    wires [m] and envelopes."""
     nose: NeuralNet
     main: NeuralNet
     arrest: NeuralNet
@@ -76,10 +85,11 @@ class GroundRom(NamedTuple):
     arrest_lo: np.ndarray       # (n_arrest_in,)
     arrest_hi: np.ndarray
     past_wire_floor_m: float    # farthest ahead of the wire seen in training (past_wire_m < 0)
-    arresting_gear: LumpedArrestingGear
+    arresting_gear: LumpedArrestingGear | PodArrestingGear
     hook: LumpedHook
     landing_gears: LumpedLandingGears
     neural_gears: bool          # the gear nets instead of the lumped gears
+    has_nets: bool              # a neural set's nets (False: a POD-ECSW set, no hook stress: nan)
 
 
 class GroundState(NamedTuple):
@@ -98,7 +108,7 @@ class GroundState(NamedTuple):
     throat: np.ndarray          # (6,) the deployed hook's throat: position [m], velocity [m/s], frame
     hook_force: np.ndarray      # (3,) N, the cables' pull on the throat, frame
     hook: LumpedHookState
-    gear: LumpedArrestState
+    gear: LumpedArrestState | PodArrestState
     gears: LumpedGearState
     yaw0: np.ndarray            # (1,) rad, the handover heading
     weight_setting_kg: np.ndarray  # (1,)
@@ -140,7 +150,7 @@ def ground_rom_from_artifact(art: Artifact, setup, neural_gears: bool = False) -
                      np.array([env["nose"][0], env["main"][0]]), np.array([env["nose"][1], env["main"][1]]),
                      env["arrest"][0], env["arrest"][1], float(art.components["arrest"]["x_min"][PAST_WIRE]),
                      _arresting_gear(setup), _hook(setup), _landing_gears(setup),
-                     bool(neural_gears))
+                     bool(neural_gears), True)
 
 
 _BUILT: dict[tuple, object] = {}  # (builder, its configuration) -> a lumped component
@@ -173,21 +183,54 @@ def for_case(model: GroundRom, setup, yaw0_rad: float) -> GroundRom:
     par = gears.tires.par.copy()
     par[:, TIRE_ROLL:TIRE_ROLL + 3] = math.cos(yaw0_rad), math.sin(yaw0_rad), 0.0
     gears = gears._replace(tires=gears.tires._replace(par=par))
-    return model._replace(arresting_gear=_arresting_gear(setup), landing_gears=gears, hook=_hook(setup))
+    gear = (pod_for_setup(model.arresting_gear, setup) if isinstance(model.arresting_gear, PodArrestingGear)
+            else _arresting_gear(setup))
+    return model._replace(arresting_gear=gear, landing_gears=gears, hook=_hook(setup))
+
+
+def ground_rom_from_pod_artifact(art: Artifact, setup) -> GroundRom:
+    """The runtime model of a POD-ECSW artifact (ArtifactError when it does not fit the setup): the
+    reduced wire as the arresting gear, with the lumped hook and landing gears of the full-order
+    setup; no nets (nets of no size, run for nothing), so no hook stress."""
+    arrays = art.components.get("arresting_gear")
+    if arrays is None:
+        raise ArtifactError(f"{art.path}: no 'arresting_gear' component (a POD-ECSW set reduces the arresting gear)")
+    missing = [k for k in POD_ARRAYS if k not in arrays]
+    if missing:
+        raise ArtifactError(f"{art.path}: component 'arresting_gear' lacks arrays {missing}")
+    try:
+        geo = Geometry.from_meta(art.meta["geometry"])
+        gear = pod_arresting_gear_from_arrays(arrays, setup, ENVELOPE_MARGIN)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ArtifactError(f"{art.path}: {exc}") from None
+    nets = {rom: empty_net(len(INPUTS[rom]), len(OUTPUTS[rom])) for rom in ROMS}
+    n_gear, n_arrest = len(GEAR_INPUTS), len(ARREST_INPUTS)
+    return GroundRom(nets["nose"], nets["main"], nets["arrest"], np.array([geo.gear_points_b[g] for g in GEARS], float),
+                     np.array(geo.pivot_b, float), np.array(geo.throat_b, float), np.array(geo.wires_x_m, float),
+                     geo.sheave_half_span_m, np.full((2, n_gear), -np.inf), np.full((2, n_gear), np.inf),
+                     np.full(n_arrest, -np.inf), np.full(n_arrest, np.inf), -np.inf, gear, _hook(setup),
+                     _landing_gears(setup), False, False)
 
 
 def load_ground_rom(path, setup, neural_gears: bool = False) -> tuple[GroundRom, Artifact]:
-    art = load_artifact(path, kind="neural")
+    """The runtime model of the artifact at path, either kind (neural_gears: a neural set's gear nets)."""
+    art = load_artifact(path)
+    if art.kind == "pod":
+        if neural_gears:
+            raise ArtifactError(f"{art.path}: a POD-ECSW set has no gear nets (--neural-gears needs a neural artifact)")
+        return ground_rom_from_pod_artifact(art, setup), art
     return ground_rom_from_artifact(art, setup, neural_gears), art
 
 
 def new_ground_state(model: GroundRom, yaw0_rad: float, weight_setting_kg: float) -> GroundState:
     nets = (model.nose, model.main, model.main, model.arrest)
+    gear = (new_pod_state(model.arresting_gear) if isinstance(model.arresting_gear, PodArrestingGear)
+            else new_lumped_state(model.arresting_gear))
     return GroundState(tuple(new_scratch(n) for n in nets), np.zeros(len(GEAR_INPUTS)), np.zeros(len(ARREST_INPUTS)),
                        np.zeros(N_GEAR_OUT), np.zeros(N_ARREST_OUT), np.zeros(6), np.zeros((4, 6)),
                        np.zeros(len(DIAGNOSTICS)), np.full(1, -2, np.int64), np.full(1, -1, np.int64),
-                       np.zeros(1, np.int64), np.zeros(6), np.zeros(3), new_hook_state(model.hook),
-                       new_lumped_state(model.arresting_gear), new_gear_state(), np.array([yaw0_rad]),
+                       np.zeros(1, np.int64), np.zeros(6), np.zeros(3), new_hook_state(model.hook), gear,
+                       new_gear_state(), np.array([yaw0_rad]),
                        np.array([weight_setting_kg]), np.zeros(4, np.int64), np.full(4, np.nan),
                        np.full(4, -1, np.int64))
 
@@ -239,6 +282,47 @@ def _gear_frame(net, model, st, g, e, t, x, r):
         st.diag[g * (N_GEAR_OUT - 6) + k] = st.y_gear[6 + k] * sign[6 + k]
 
 
+def _is(typ, cls) -> bool:
+    return isinstance(typ, types.BaseNamedTuple) and typ.instance_class is cls
+
+
+# The arresting-gear seam: the frame engages and steps whichever arresting gear the model holds,
+# chosen at compile time by its type. Not inlined: numba 0.68 inlining these overloads (inline=
+# "always") into the inlined frame helpers dropped their effect (no pull after the catch; measured).
+
+
+def arresting_gear_engage(gear_m, gear_s, wire_x_m, throat):
+    """The arresting-gear seam, compiled only: the wire at wire_x_m [m] caught with the throat at
+    throat (6,) [m, m/s, frame], by the lumped gear or the POD-ECSW wire (whichever the model holds)."""
+    raise TypeError("arresting_gear_engage is compiled only")
+
+
+def arresting_gear_step(gear_m, gear_s, throat, throat_vel, dt, force_out):
+    """The arresting-gear seam, compiled only: advance by dt [s] with the throat at throat (3,) [m]
+    moving at throat_vel (3,) [m/s]; force_out (3,) = the pull on the throat [N, frame]."""
+    raise TypeError("arresting_gear_step is compiled only")
+
+
+@overload(arresting_gear_engage, jit_options={"cache": True})
+def _engage_impl(gear_m, gear_s, wire_x_m, throat):
+    if _is(gear_m, LumpedArrestingGear):
+        return lambda gear_m, gear_s, wire_x_m, throat: lumped_engage(gear_m, gear_s, wire_x_m, throat)
+    if _is(gear_m, PodArrestingGear):
+        return lambda gear_m, gear_s, wire_x_m, throat: pod_engage(gear_m, gear_s, wire_x_m, throat)
+    return None
+
+
+@overload(arresting_gear_step, jit_options={"cache": True})
+def _step_impl(gear_m, gear_s, throat, throat_vel, dt, force_out):
+    if _is(gear_m, LumpedArrestingGear):
+        return lambda gear_m, gear_s, throat, throat_vel, dt, force_out: lumped_arrest_step(
+            gear_m, gear_s, throat, throat_vel, dt, force_out)
+    if _is(gear_m, PodArrestingGear):
+        return lambda gear_m, gear_s, throat, throat_vel, dt, force_out: pod_arrest_step(
+            gear_m, gear_s, throat, throat_vel, dt, force_out)
+    return None
+
+
 @njit(cache=True, inline="always")
 def _catch(wires, throat, engaged, next_wire, wire, gear_m, gear_s, hook_s):
     """Engagement at the wire lines (wires [m]) the deployed hook's throat (st.throat) has crossed
@@ -247,7 +331,7 @@ def _catch(wires, throat, engaged, next_wire, wire, gear_m, gear_s, hook_s):
     while engaged[0] == 0 and 0 <= next_wire[0] < wires.shape[0] and throat[0] > wires[next_wire[0]]:
         k = next_wire[0]
         if throat[2] >= gear_m.sheave_z_m:
-            lumped_engage(gear_m, gear_s, wires[k], hook_s.throat)
+            arresting_gear_engage(gear_m, gear_s, wires[k], hook_s.throat)
             engaged[0] = 1
             wire[0] = k
         else:
@@ -261,7 +345,7 @@ def _arrest_frame(hook_m, hook_s, gear_m, gear_s, x, r, f, cw, d):
     wrench (frame, moment about the CG) into cw (st.component_wrench) and its load diagnostics into
     d (st.diag)."""
     throat = hook_s.throat
-    lumped_arrest_step(gear_m, gear_s, throat[:3], throat[3:], FRAME_S, f)
+    arresting_gear_step(gear_m, gear_s, throat[:3], throat[3:], FRAME_S, f)
     lumped_hook_step(hook_m, hook_s, x, r, f, FRAME_S)
     hw = hook_s.wrench
     for i in range(6):
@@ -323,7 +407,7 @@ def ground_frame(model, st, t, x, r):
     _check_envelope(st.outside, st.first_outside_t, st.first_outside_feature, 3, t, xa, model.arrest_lo,
                     model.arrest_hi)
     net_step(model.arrest, st.scratch[3], xa, ya)
-    d[3 * (N_GEAR_OUT - 6) + NET_HOOK_STRESS] = ya[6 + NET_HOOK_STRESS]
+    d[3 * (N_GEAR_OUT - 6) + NET_HOOK_STRESS] = ya[6 + NET_HOOK_STRESS] if model.has_nets else np.nan
     _arrest_frame(hook_m, hook_s, gear_m, gear_s, x, r, st.hook_force, cw, d)
     w = st.wrench
     for i in range(6):
@@ -339,6 +423,13 @@ def envelope_report(st: GroundState, t_s: float | None = None) -> dict:
         out[comp] = {"frames_outside": int(st.outside[c]),
                      "first_t_s": None if f < 0 else float(st.first_outside_t[c]),
                      "first_feature": None if f < 0 else names[f]}
+    if isinstance(st.gear, PodArrestState):  # the reduced wire's throat against its training paths
+        g = st.gear
+        f = int(g.first_outside[1])
+        out["arrest"] = {"frames_outside": int(g.outside[0]),
+                         "first_t_s": None if f < 0 else float(g.first_outside[0]),
+                         "first_feature": None if f < 0 else THROAT_FEATURES[f]}
+    out["frames_outside_total"] = sum(v["frames_outside"] for v in out.values())
     return out
 
 

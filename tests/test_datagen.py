@@ -225,3 +225,12 @@ def test_a_dataset_trains_into_an_artifact_with_its_provenance(small_local, tmp_
     assert set(art.components) == {"nose", "main", "arrest"}
     assert art.meta["training"]["arrest"]["sequences"] == 2 * 4  # 3 landings + 1 arresting-gear run, mirrored
     assert json.loads(capsys.readouterr().out)["artifact"] == str(path)
+
+
+def test_pod_training_needs_engaged_arresting_gear_runs(small_local, tmp_path, capsys):
+    """The small sweep's runs (50 ms) end before any wire is caught: `train --kind pod` says so,
+    exit status 2, and writes nothing."""
+    out_dir, _ = small_local
+    path = tmp_path / "pod.h5"
+    assert main(["train", str(out_dir), "--kind", "pod", "--out", str(path)]) == 2
+    assert "no engaged arresting-gear runs" in capsys.readouterr().err and not path.exists()

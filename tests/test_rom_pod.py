@@ -4,8 +4,11 @@ snapshots to the tolerance asked; the reduced step reproduces its training runs 
 arresting gear driven by the throat's path), is the full-order step on the full basis, and allocates
 nothing."""
 
+import math
+
 import numpy as np
 import pytest
+from numba import njit
 from numba.core.runtime import rtsys
 
 from fullorder.arrest import lowpass
@@ -17,11 +20,14 @@ from fullorder.reference_cases import Cable
 from fullorder.solver import Solver
 from hil.config import load_config
 from hil.scenario.arrest import arrest_setup
+from hil.training import rom_geometry
+from rom.pod.arresting_gear import (new_pod_state, pod_arrest_step, pod_arresting_gear_from_arrays, pod_components,
+                                    pod_engage)
 from rom.pod.basis import pod_basis
 from rom.pod.ecsw import ecsw_weights, projected_element_forces
 from rom.pod.reduced import full_displacement, initialize_reduced, new_reduced_state, reduced_model, reduced_run
-from rom.pod.wire import (ThroatPath, WireRom, run_wire_fullorder, run_wire_rom, throat_targets, train_wire_rom,
-                          wire_model)
+from rom.pod.wire import (ThroatPath, WireRom, path_envelope, run_wire_fullorder, run_wire_rom, throat_targets,
+                          train_wire_rom, wire_model)
 
 
 def test_pod_of_a_rank_three_set_is_exact_and_mass_orthonormal():
@@ -271,3 +277,75 @@ def test_wire_rom_stepping_allocates_nothing(wire_case):
 
     allocations(5)  # compile
     assert allocations(400) == allocations(20)
+
+
+# The wire ROM as the ground ROMs' arresting gear (rom/pod/arresting_gear.py): engaged, then a 1 ms
+# frame at a time from the throat's position and velocity.
+
+@pytest.fixture(scope="module")
+def pod_gear(wire_case):
+    wm, path, run = wire_case
+    rom = train_wire_rom(wm, [run], energy_tol=1e-6, ecsw_tol=1e-2)
+    lo, hi = path_envelope([path])
+    arrays = pod_components(rom, lo, hi)
+    return rom, arrays, pod_arresting_gear_from_arrays(arrays, arrest_setup(load_config()), 0.05)
+
+
+def _frames(wm, path, gear, k0, n):
+    """The throat's path fed as 1 ms frames from frame k0 (engaged there): the pull's magnitude (n,)."""
+    wx = wm.wire.x_wire_m
+    tf = 1e-3 * np.arange(k0, k0 + n)
+    pos = np.column_stack([np.interp(tf, path.t_s, path.position_m[:, c]) for c in range(3)])
+    pos[:, 0] += wx
+    vel = np.column_stack([np.interp(tf, path.t_s, path.velocity_mps[:, c]) for c in range(3)])
+    st = new_pod_state(gear)
+    pod_engage(gear, st, wx, np.concatenate([pos[0], vel[0]]))
+    out = np.zeros(n)
+    before = rtsys.get_allocation_stats().alloc
+    _pod_frames(gear, st, pos, vel, out)
+    return out, st, rtsys.get_allocation_stats().alloc - before
+
+
+@njit(cache=True)
+def _pod_frames(gear, st, pos, vel, out):
+    """pod_arrest_step over frames in one compiled loop (a call from Python unboxes every array)."""
+    f = np.zeros(3)
+    for k in range(out.shape[0]):
+        pod_arrest_step(gear, st, pos[k], vel[k], 1e-3, f)
+        out[k] = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])
+
+
+def test_pod_arresting_gear_frames_follow_the_wire_rom_and_allocate_nothing(wire_case, pod_gear):
+    """Engaged ahead of the wire and fed 1 ms frames of the throat's position and velocity (5
+    reduced steps each, the throat moved linearly), the 10 Hz pull is the wire ROM's on the path
+    itself (measured 0.3 % on this 0.3 s path's peak, 5e-5 on a 0.6 s one); engaged at the crossing (the ground ROMs' catch), the
+    pendant starts from rest there (measured 4 % lower). Its frames allocate nothing."""
+    wm, path, _ = wire_case
+    rom, _, gear = pod_gear
+    ref = lowpass(np.linalg.norm(run_wire_rom(rom, wm, path, 2e-4).force_N, axis=1), 2e-4, 10.0)
+    ahead, st, _ = _frames(wm, path, gear, 0, 299)
+    assert st.failed[0] == 0 and st.outside[0] == 0 and st.reduced.work.segment_capture_t[0] > 0.0
+    assert abs(lowpass(ahead, 1e-3, 10.0).max() / ref.max() - 1.0) <= 0.01
+    crossing = int(np.argmax(path.position_m[:, 0] > 0.0) * (path.t_s[1] - path.t_s[0]) / 1e-3)
+    caught, st, _ = _frames(wm, path, gear, crossing, 299 - crossing)
+    assert st.reduced.work.segment_capture_t[0] >= 0.0
+    assert abs(lowpass(caught, 1e-3, 10.0).max() / ref.max() - 1.0) <= 0.1
+    assert st.crosshead[0] > 1.0 and st.purchase.min() > 0.0  # the engine paid out; both purchase cables pull
+    assert _frames(wm, path, gear, 0, 200)[2] == _frames(wm, path, gear, 0, 20)[2]
+
+
+def test_a_pod_artifact_that_does_not_fit_the_wire_model_is_refused(pod_gear):
+    from rom.artifact import Artifact, ArtifactError
+    from rom.runtime import ground_rom_from_pod_artifact
+
+    _, arrays, _ = pod_gear
+    setup, meta = arrest_setup(load_config()), {"geometry": rom_geometry(load_config()).to_meta()}
+    assert ground_rom_from_pod_artifact(Artifact("pod", {"arresting_gear": arrays}, meta, "ok.h5"), setup).has_nets is False
+    bad = {"basis": {**arrays, "basis": arrays["basis"][:-3]},
+           "bars_elements": {**arrays, "bars_elements": arrays["bars_elements"] + 1000},
+           "x_min": {**arrays, "x_min": arrays["x_min"][:2]}}
+    for what, comp in bad.items():
+        with pytest.raises(ArtifactError, match=what):
+            ground_rom_from_pod_artifact(Artifact("pod", {"arresting_gear": comp}, meta, "bad.h5"), setup)
+    with pytest.raises(ArtifactError, match="lacks arrays"):
+        ground_rom_from_pod_artifact(Artifact("pod", {"arresting_gear": {"basis": arrays["basis"]}}, meta, "b.h5"), setup)

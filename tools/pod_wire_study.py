@@ -19,23 +19,11 @@ import numpy as np
 from fullorder.arrest import lowpass
 from hil.config import load_config
 from hil.scenario.arrest import arrest_setup
-from rom.dataset import read_run
-from rom.pod.wire import engaged_throat_path, run_wire_fullorder, run_wire_rom, train_wire_rom, wire_model
+from rom.pod.wire import engaged_paths, run_wire_fullorder, run_wire_rom, train_wire_rom, wire_model
 
 DT_S = 2.0e-4
 SNAPSHOT_EVERY = 50   # 100 Hz snapshots for the basis and the weights
 CUTOFF_HZ = 10.0
-
-
-def _paths(data: Path, kinds, setup):
-    out = []
-    for f in sorted((data / "runs").glob("*.h5")):
-        if f.stem.split("-")[0] not in kinds:
-            continue
-        run = read_run(f)
-        if run["attrs"]["summary"].get("engaged"):
-            out.append((f.stem, *engaged_throat_path(run, setup.wires_x_m)))
-    return out
 
 
 def _progress(what: str, k: int, n: int) -> None:
@@ -54,8 +42,8 @@ def main() -> int:
     args = p.parse_args()
     setup = arrest_setup(load_config())
     wm = wire_model(setup)
-    train = _paths(args.train, set(args.kinds.split(",")), setup)
-    heldout = _paths(args.heldout, {"landing"}, setup)
+    train = engaged_paths(args.train, set(args.kinds.split(",")), setup.wires_x_m)
+    heldout = engaged_paths(args.heldout, {"landing"}, setup.wires_x_m)
     if not train or not heldout:
         print("error: no engaged runs to train on or to check", file=sys.stderr)
         return 2

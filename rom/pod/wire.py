@@ -129,11 +129,43 @@ def train_wire_rom(wm: WireModel, runs: list[WireRun], energy_tol: float = 1e-6,
         g = projected_element_forces(m, name, basis, u, v)
         w = ecsw_weights(g, tol=ecsw_tol)
         elements[name], residual[name] = (w.elements, w.weights), w.residual
+    rm = wire_reduced_model(wm, basis, elements)
+    return WireRom(rm, basis.shape[1], pod.captured, {k: elements[k] for k in SAMPLED_SETS}, residual)
+
+
+def wire_reduced_model(wm: WireModel, basis: np.ndarray, sampled: dict) -> ReducedModel:
+    """The reduced wire on basis (n_dof, r) with the ECSW elements and weights of the SAMPLED_SETS
+    in sampled ({set: (elements, weights)}; a set left out is kept whole, as are the springs, the
+    sheave cables and the throat-pendant contact)."""
+    m = wm.model
+    elements = dict(sampled)
     for name in {"springs", "sheave_cables", *SAMPLED_SETS} - set(elements):
         n = getattr(m, name).nodes.shape[0]
         elements[name] = (np.arange(n), np.ones(n))
-    rm = reduced_model(m, basis, elements, segment_contacts=True)
-    return WireRom(rm, basis.shape[1], pod.captured, {k: elements[k] for k in SAMPLED_SETS}, residual)
+    return reduced_model(m, basis, elements, segment_contacts=True)
+
+
+def engaged_paths(data_dir, kinds, wires_x_m) -> list[tuple[str, int, ThroatPath]]:
+    """(run id, wire index, throat path) of every engaged run of the given kinds in a dataset."""
+    from pathlib import Path
+
+    from rom.dataset import read_run
+
+    out = []
+    for f in sorted((Path(data_dir) / "runs").glob("*.h5")):
+        if f.stem.split("-")[0] not in kinds:
+            continue
+        run = read_run(f)
+        if run["attrs"]["summary"].get("engaged"):
+            out.append((f.stem, *engaged_throat_path(run, wires_x_m)))
+    return out
+
+
+def path_envelope(paths) -> tuple[np.ndarray, np.ndarray]:
+    """The range (lo, hi) of the throat's position relative to its wire and velocity over the paths
+    (rom.pod.arresting_gear.THROAT_FEATURES)."""
+    rows = np.concatenate([np.column_stack([p.position_m, p.velocity_mps]) for p in paths])
+    return rows.min(axis=0), rows.max(axis=0)
 
 
 def run_wire_rom(rom: WireRom, wm: WireModel, path: ThroatPath, dt_s: float,
