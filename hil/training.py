@@ -17,7 +17,7 @@ from rom.artifact import Artifact, save_artifact
 from rom.dataset import load_manifest
 from rom.features import INPUTS, OUTPUTS, ROMS
 from rom.pod.arresting_gear import THROAT_FEATURES
-from rom.runtime import ground_rom_from_artifact, ground_rom_from_pod_artifact
+from rom.runtime import ground_rom_of
 from rom.sequences import Geometry, load_training_set
 
 from .airframe.model import hook_point_body
@@ -79,9 +79,7 @@ def train_artifact(cfg: Config, data_dir, kind: str, out, heldout=None, epochs: 
     }
     if heldout is not None:
         say(f"validating on {heldout} ...")
-        art = Artifact(kind, comps, meta, str(out))
-        setup = arrest_setup(cfg)
-        rom = ground_rom_from_artifact(art, setup) if kind == "neural" else ground_rom_from_pod_artifact(art, setup)
+        rom = ground_rom_of(Artifact(kind, comps, meta, str(out)), arrest_setup(cfg))
         report = public(validate_rom(cfg, rom, heldout, fullorder_cases))
         meta["validation"] = {k: report[k] for k in ("dataset", "worst", "median", "speed", "speedup_vs_fullorder")}
         meta["validation"]["cases"] = [{k: c[k] for k in ("run_id", "errors")} for c in report["cases"]]
@@ -95,7 +93,8 @@ def train_pod(cfg: Config, data_dir, energy_tol: float = POD_ENERGY_TOL, ecsw_to
     arresting-gear runs: the full-order wire along each (snapshots at 100 Hz), the basis and the
     weights. Returns (components, training records) for the artifact."""
     from rom.pod.arresting_gear import pod_components
-    from rom.pod.wire import engaged_paths, path_envelope, run_wire_fullorder, train_wire_rom, wire_model
+    from rom.pod.wire import (engaged_paths, path_envelope, run_wire_fullorder, train_wire_rom, wire_model,
+                              wire_rom_record)
 
     setup = arrest_setup(cfg)
     wm = wire_model(setup)
@@ -112,15 +111,8 @@ def train_pod(cfg: Config, data_dir, energy_tol: float = POD_ENERGY_TOL, ecsw_to
     say(f"full-order wire along {len(paths)} throat paths: {t_fom:.0f} s")
     rom = train_wire_rom(wm, runs, energy_tol=energy_tol, ecsw_tol=ecsw_tol, progress=say)
     lo, hi = path_envelope([p for _, _, p in paths])
-    m = wm.model
-    record = {"runs": len(paths), "snapshots": int(sum(r.u.shape[0] for r in runs)), "modes": rom.modes,
-              "energy_tol": energy_tol, "captured": rom.captured, "ecsw_tol": ecsw_tol,
-              "ecsw_residual": rom.ecsw_residual,
-              "sampled": {k: int(v[0].size) for k, v in rom.sampled.items()},
-              "elements": {k: int(getattr(m, k).nodes.shape[0]) for k in rom.sampled},
-              "kept_whole": {k: int(getattr(m, k).nodes.shape[0]) for k in ("springs", "sheave_cables")}
-              | {"segment_contacts": int(m.segment_contacts.radius.size)},
-              "sample_dofs": int(rom.reduced.sample.n_dof), "model_dofs": int(m.n_dof),
+    record = {"runs": len(paths), "snapshots": int(sum(r.u.shape[0] for r in runs)), "energy_tol": energy_tol,
+              "captured": rom.captured, "ecsw_tol": ecsw_tol, **wire_rom_record(rom, wm),
               "fullorder_s": t_fom, "seconds": time.perf_counter() - t0}
     return {"arresting_gear": pod_components(rom, lo, hi)}, {"arresting_gear": record}
 

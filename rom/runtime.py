@@ -212,14 +212,19 @@ def ground_rom_from_pod_artifact(art: Artifact, setup) -> GroundRom:
                      _landing_gears(setup), False, False)
 
 
-def load_ground_rom(path, setup, neural_gears: bool = False) -> tuple[GroundRom, Artifact]:
-    """The runtime model of the artifact at path, either kind (neural_gears: a neural set's gear nets)."""
-    art = load_artifact(path)
+def ground_rom_of(art: Artifact, setup, neural_gears: bool = False) -> GroundRom:
+    """The runtime model of an artifact of either kind (neural_gears: a neural set's gear nets)."""
     if art.kind == "pod":
         if neural_gears:
             raise ArtifactError(f"{art.path}: a POD-ECSW set has no gear nets (--neural-gears needs a neural artifact)")
-        return ground_rom_from_pod_artifact(art, setup), art
-    return ground_rom_from_artifact(art, setup, neural_gears), art
+        return ground_rom_from_pod_artifact(art, setup)
+    return ground_rom_from_artifact(art, setup, neural_gears)
+
+
+def load_ground_rom(path, setup, neural_gears: bool = False) -> tuple[GroundRom, Artifact]:
+    """The runtime model of the artifact at path, either kind, and the artifact."""
+    art = load_artifact(path)
+    return ground_rom_of(art, setup, neural_gears), art
 
 
 def new_ground_state(model: GroundRom, yaw0_rad: float, weight_setting_kg: float) -> GroundState:

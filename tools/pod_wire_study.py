@@ -19,7 +19,8 @@ import numpy as np
 from fullorder.arrest import lowpass
 from hil.config import load_config
 from hil.scenario.arrest import arrest_setup
-from rom.pod.wire import engaged_paths, run_wire_fullorder, run_wire_rom, train_wire_rom, wire_model
+from rom.pod.wire import (engaged_paths, run_wire_fullorder, run_wire_rom, train_wire_rom, wire_model,
+                          wire_rom_record)
 
 DT_S = 2.0e-4
 SNAPSHOT_EVERY = 50   # 100 Hz snapshots for the basis and the weights
@@ -73,13 +74,7 @@ def main() -> int:
                       "t_s": fo.t_s, "fullorder": f, "rom": r})
         _progress("held-out landings", k + 1, len(heldout))
     keys = ("peak_hook_load_10hz_err", "hook_load_10hz_nrmse", "fullorder_step_us", "rom_step_us")
-    out = {"modes": rom.modes, "captured": rom.captured,
-           "sampled": {k: int(v[0].size) for k, v in rom.sampled.items()},
-           "elements": {k: int(getattr(wm.model, k).nodes.shape[0]) for k in rom.sampled},
-           "kept_whole": {k: int(getattr(wm.model, k).nodes.shape[0]) for k in ("springs", "sheave_cables")}
-           | {"segment_contacts": int(wm.model.segment_contacts.radius.size)},
-           "sample_dofs": int(rom.reduced.sample.n_dof), "model_dofs": int(wm.model.n_dof),
-           "ecsw_residual": rom.ecsw_residual, "train_runs": len(train),
+    out = {**wire_rom_record(rom, wm), "captured": rom.captured, "train_runs": len(train),
            "snapshots": int(sum(r.u.shape[0] for r in runs)), "fullorder_train_s": t_fom,
            "offline_s": t_train,
            "cases": [{k: v for k, v in c.items() if k not in ("t_s", "fullorder", "rom")} for c in cases],

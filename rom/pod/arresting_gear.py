@@ -101,11 +101,11 @@ def pod_arresting_gear_from_arrays(arrays: dict, setup, margin: float) -> PodArr
         raise ValueError(f"x_min and x_max must hold the {len(THROAT_FEATURES)} throat features {THROAT_FEATURES}")
     pad = margin * (hi - lo)
     return pod_arresting_gear(wm, wire_reduced_model(wm, basis, sampled), setup.arresting_gear, lo - pad, hi + pad,
-                              sampled=tuple(sampled[n] for n in SAMPLED_SETS))
+                              tuple(sampled[n] for n in SAMPLED_SETS))
 
 
-def pod_arresting_gear(wm: WireModel, reduced: ReducedModel, gear: dict, throat_lo, throat_hi,
-                       substep_s: float = 1.0e-3 / SUBSTEPS, sampled: tuple = ()) -> PodArrestingGear:
+def pod_arresting_gear(wm: WireModel, reduced: ReducedModel, gear: dict, throat_lo, throat_hi, sampled: tuple,
+                       substep_s: float = 1.0e-3 / SUBSTEPS) -> PodArrestingGear:
     """The online wire ROM of the reduced model of wm (rom.pod.reduced.reduced_model of wm.model;
     gear: its arresting_gear.toml configuration), with the training paths' envelope throat_lo,
     throat_hi (6,) in THROAT_FEATURES; sampled: its ECSW sets, kept for rebuilding."""
@@ -174,10 +174,10 @@ def pod_engage(m, st, wire_x_m, throat):
     rs.f_user_r[:] = 0.0
     rs.work.segment_capture_t[:] = -1.0
     frame = m.substep_s * SUBSTEPS
-    pos = st.features  # scratch here: the throat a frame back, then the throat
+    back = st.work[1]  # the throat a frame back (work[1] then holds the frame's end)
     for i in range(3):
-        pos[i] = throat[i] - frame * throat[3 + i]
-    _throat_displacement(m, wire_x_m, pos, rs.pres_u)
+        back[i] = throat[i] - frame * throat[3 + i]
+    _throat_displacement(m, wire_x_m, back, rs.pres_u)
     for k in range(3):
         rs.pres_v[k] = throat[3 + m.pres_axis[k]]
     initialize_reduced(m.reduced, rs)
@@ -253,4 +253,4 @@ def pod_for_setup(m: PodArrestingGear, setup) -> PodArrestingGear:
     elements, weights and envelope."""
     wm = wire_model(setup)
     reduced = wire_reduced_model(wm, m.reduced.basis, dict(zip(SAMPLED_SETS, m.sampled)))
-    return pod_arresting_gear(wm, reduced, setup.arresting_gear, m.throat_lo, m.throat_hi, m.substep_s, m.sampled)
+    return pod_arresting_gear(wm, reduced, setup.arresting_gear, m.throat_lo, m.throat_hi, m.sampled, m.substep_s)

@@ -133,6 +133,17 @@ def train_wire_rom(wm: WireModel, runs: list[WireRun], energy_tol: float = 1e-6,
     return WireRom(rm, basis.shape[1], pod.captured, {k: elements[k] for k in SAMPLED_SETS}, residual)
 
 
+def wire_rom_record(rom: WireRom, wm: WireModel) -> dict:
+    """A trained wire ROM's sizes: modes, sampled and kept-whole elements, dofs, ECSW residuals."""
+    m = wm.model
+    return {"modes": rom.modes, "sampled": {k: int(v[0].size) for k, v in rom.sampled.items()},
+            "elements": {k: int(getattr(m, k).nodes.shape[0]) for k in rom.sampled},
+            "kept_whole": {k: int(getattr(m, k).nodes.shape[0]) for k in ("springs", "sheave_cables")}
+            | {"segment_contacts": int(m.segment_contacts.radius.size)},
+            "sample_dofs": int(rom.reduced.sample.n_dof), "model_dofs": int(m.n_dof),
+            "ecsw_residual": rom.ecsw_residual}
+
+
 def wire_reduced_model(wm: WireModel, basis: np.ndarray, sampled: dict) -> ReducedModel:
     """The reduced wire on basis (n_dof, r) with the ECSW elements and weights of the SAMPLED_SETS
     in sampled ({set: (elements, weights)}; a set left out is kept whole, as are the springs, the
