@@ -114,6 +114,7 @@ def _reduced_history(model, basis, elements, weights, n_steps):
     return rm, rs, full_displacement(rm, q)
 
 
+@pytest.mark.slow  # 100-140 s each (the full-basis runs, the POD frame's compile)
 def test_galerkin_step_on_the_full_basis_and_every_element_is_the_full_order_step(cable_snapshots):
     """With every free dof as a mode and every element at weight 1, the reduced step is the
     full-order Newmark step: same displacements to the solvers' tolerance."""
@@ -216,6 +217,7 @@ def test_compact_model_weights_scale_each_elements_force(wire_case):
     assert sample.mass.max() == 0.0 and sample.pres_dofs.size == 3  # the throat's, prescribed as in the model
 
 
+@pytest.mark.slow  # 100-140 s each (the full-basis runs, the POD frame's compile)
 def test_wire_rom_on_the_full_basis_is_the_full_order_wire(wire_case):
     """Every free dof a mode, every element at weight 1: the reduced step with the prescribed throat
     is the full-order step, through the capture and the run-out (same interface force)."""
@@ -315,6 +317,7 @@ def _pod_frames(gear, st, pos, vel, out):
         out[k] = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])
 
 
+@pytest.mark.slow  # 100-140 s each (the full-basis runs, the POD frame's compile)
 def test_pod_arresting_gear_frames_follow_the_wire_rom_and_allocate_nothing(wire_case, pod_gear):
     """Engaged ahead of the wire and fed 1 ms frames of the throat's position and velocity (5
     reduced steps each, the throat moved linearly), the 10 Hz pull is the wire ROM's on the path
