@@ -109,6 +109,9 @@ def _trap_text(s: dict) -> str:
                                 "; ".join([f"{c}: {e['frames_outside']} frames outside, first {e['first_feature']} at "
                                            f"t = {e['first_t_s']:.3f} s" for c, e in out.items()]
                                           + rom["conditions_outside"]))
+        failed = s["envelope"]["arrest"].get("failed_frames", 0)
+        if failed:
+            env += f"\n  WARNING: the reduced arresting gear's Newton failed in {failed} frames (held at their start)"
         if not rom["model_hash_match"]:
             env += "\n  WARNING: the ROM was trained on another full-order model configuration"
     return (

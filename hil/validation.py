@@ -123,6 +123,7 @@ def validate_rom(cfg: Config, rom, data_dir, fullorder_cases: int = 1, progress=
                                                       "stopping_distance_m", "max_hook_stress_MPa",
                                                       "max_hook_stress_10hz_MPa", *GEAR_PEAKS)},
                 "envelope_frames_outside": res.summary["envelope"]["frames_outside_total"],
+                "arrest_failed_frames": res.summary["envelope"]["arrest"].get("failed_frames", 0),
                 "rom_wall_s": res.summary["wall_s"],
                 "_logs": (res.log, arr["t_s"], arr["diagnostics"], arr["diagnostics:columns"], arr["airframe/state"])}
         if k < fullorder_cases:

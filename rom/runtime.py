@@ -419,8 +419,11 @@ def ground_frame(model, st, t, x, r):
         w[i] = cw[0, i] + cw[1, i] + cw[2, i] + cw[3, i]
 
 
-def envelope_report(st: GroundState, t_s: float | None = None) -> dict:
-    """The envelope monitor's JSON: per component, frames outside and the first (time, feature)."""
+def envelope_report(st: GroundState, t_engage_s: float | None, frame_s: float) -> dict:
+    """The envelope monitor's JSON: per component, frames outside and the first (time [s, the trap's
+    clock], feature); with a POD-ECSW arresting gear, its throat against the training paths (its
+    clock starts one frame of frame_s before the engagement at t_engage_s) and `failed_frames`, the
+    frames whose reduced Newton failed at every step cut."""
     out = {}
     for c, comp in enumerate(COMPONENTS):
         names = ARREST_INPUTS if comp == "arrest" else GEAR_INPUTS
@@ -432,8 +435,9 @@ def envelope_report(st: GroundState, t_s: float | None = None) -> dict:
         g = st.gear
         f = int(g.first_outside[1])
         out["arrest"] = {"frames_outside": int(g.outside[0]),
-                         "first_t_s": None if f < 0 else float(g.first_outside[0]),
-                         "first_feature": None if f < 0 else THROAT_FEATURES[f]}
+                         "first_t_s": None if f < 0 or t_engage_s is None else t_engage_s - frame_s + float(g.first_outside[0]),
+                         "first_feature": None if f < 0 else THROAT_FEATURES[f],
+                         "failed_frames": int(g.failed[0])}
     out["frames_outside_total"] = sum(v["frames_outside"] for v in out.values())
     return out
 

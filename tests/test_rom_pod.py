@@ -352,3 +352,20 @@ def test_a_pod_artifact_that_does_not_fit_the_wire_model_is_refused(pod_gear):
             ground_rom_from_pod_artifact(Artifact("pod", {"arresting_gear": comp}, meta, "bad.h5"), setup)
     with pytest.raises(ArtifactError, match="lacks arrays"):
         ground_rom_from_pod_artifact(Artifact("pod", {"arresting_gear": {"basis": arrays["basis"]}}, meta, "b.h5"), setup)
+
+
+def test_the_shipped_pod_sets_envelope_report_gives_its_throat_on_the_traps_clock_and_its_failed_frames():
+    """The reduced wire's clock starts one frame before the catch: its first frame outside the
+    training paths is reported on the trap's clock, with the frames whose Newton failed."""
+    from hil.roms import load_rom
+    from rom.runtime import envelope_report, new_ground_state
+
+    st = new_ground_state(load_rom("hil/config/data/ground_rom_pod.h5", load_config()).model, 0.0, 14000.0)
+    assert envelope_report(st, None, 1e-3)["arrest"] == {"frames_outside": 0, "first_t_s": None,
+                                                         "first_feature": None, "failed_frames": 0}
+    st.gear.outside[0], st.gear.failed[0] = 7, 3
+    st.gear.first_outside[:] = 0.5, 2.0
+    report = envelope_report(st, 1.0, 1e-3)
+    assert report["arrest"] == {"frames_outside": 7, "first_t_s": pytest.approx(1.499), "first_feature": "z_m",
+                                "failed_frames": 3}
+    assert report["frames_outside_total"] == 7

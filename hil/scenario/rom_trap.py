@@ -236,7 +236,8 @@ def run_trap_rom(cfg: Config, handover: Handover, rom, progress=None) -> ArrestR
     summary = arrest_summary(log, float(events[0]) if engaged else None, float(events[1]) if engaged else None,
                              float(events[2]) if engaged else None, t_stop, OUTCOMES[int(events[4])], wall, 0)
     summary.update(mass_kg=cfg.aircraft["mass"]["mass_kg"], energy_balance_error=None, dofs=None,
-                   envelope=envelope_report(st), frames=int(events[5]), frame_s=dt)
+                   envelope=envelope_report(st, float(events[0]) if engaged else None, dt), frames=int(events[5]),
+                   frame_s=dt)
     if not su.rom.has_nets:  # a POD-ECSW set: no hook stress model
         summary.update(max_hook_stress_MPa=None, max_hook_stress_10hz_MPa=None)
     return ArrestResult(summary, log, arrest_setup(cfg))
