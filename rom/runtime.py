@@ -434,8 +434,9 @@ def envelope_report(st: GroundState, t_engage_s: float | None, frame_s: float) -
     if isinstance(st.gear, PodArrestState):  # the reduced wire's throat against its training paths
         g = st.gear
         f = int(g.first_outside[1])
+        first = None if f < 0 or t_engage_s is None else t_engage_s - frame_s + float(g.first_outside[0])
         out["arrest"] = {"frames_outside": int(g.outside[0]),
-                         "first_t_s": None if f < 0 or t_engage_s is None else t_engage_s - frame_s + float(g.first_outside[0]),
+                         "first_t_s": first,
                          "first_feature": None if f < 0 else THROAT_FEATURES[f],
                          "failed_frames": int(g.failed[0])}
     out["frames_outside_total"] = sum(v["frames_outside"] for v in out.values())
