@@ -29,6 +29,33 @@ def _config_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--no-deck-motion", action="store_true", help="switch the deck motion off")
 
 
+def _view_args(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("rerun view")
+    g.add_argument("--rrd", metavar="FILE", help="record the run into a rerun .rrd file")
+    g.add_argument("--view", action="store_true", help="show the run in rerun's native viewer")
+    g.add_argument("--web", action="store_true", help="serve rerun's web viewer on localhost (the address is printed)")
+    g.add_argument("--view-bind", default="127.0.0.1", metavar="ADDRESS",
+                   help="address the viewer listens on (default 127.0.0.1; another one is announced with a warning)")
+    g.add_argument("--view-port", type=int, default=9876, metavar="PORT", help="the viewer's gRPC port (default 9876)")
+    g.add_argument("--web-port", type=int, default=9090, metavar="PORT", help="the web viewer's HTTP port (default 9090)")
+    g.add_argument("--view-rate", type=float, default=50.0, metavar="HZ",
+                   help="the 3D scene's rate (default 50; scalars are recorded at every frame)")
+
+
+def _view_options(args):
+    from .view.recording import ViewOptions
+
+    return ViewOptions(rrd=args.rrd, view=args.view, web=args.web, bind=args.view_bind, grpc_port=args.view_port,
+                       web_port=args.web_port, pose_hz=args.view_rate)
+
+
+def _start_viewer(args):
+    """The viewer asked for (--view, --web), or None."""
+    from .view.recording import start_viewer
+
+    return start_viewer(_view_options(args), say=lambda m: print(m, file=sys.stderr))
+
+
 def _load(args: argparse.Namespace) -> Config:
     cfg = load_config(args.config, **{n: getattr(args, f"{n}_file") for n in SECTIONS})
     if args.seed is not None:
@@ -139,12 +166,18 @@ def cmd_fly(args) -> int:
                           "the threshold")
     if args.rom is not None and args.backend != "rom":
         raise ConfigError(f"--rom is for --backend rom (this run's backend is {args.backend})")
+    view = _view_options(args)
+    if view.enabled:
+        if args.seeds:
+            raise ConfigError("--rrd, --view and --web record one run: leave out --seeds")
+        view.check()
     if args.seeds:
         return _fly_seeds(args, cfg)
     if args.backend in ("fullorder", "rom"):
         return _fly_trap(args, cfg)
     res = run_approach(cfg)
     s = res.summary
+    _record_fly(args, cfg, s, res, None, None)
     plots = _plots_dir(args.plots)
     if plots:
         from .plots import approach_figures
@@ -175,7 +208,28 @@ def _fly_trap(args, cfg: Config) -> int:
                                                            plots)]
     text = (_approach_text(s) + "\n" if approach is not None else "") + (_trap_text(s) if trap is not None else "")
     _emit(args, s, text)
+    _record_fly(args, cfg, s, approach, trap, handover)
     return 0 if s["engaged"] else 1
+
+
+def _record_fly(args, cfg: Config, summary: dict, approach, trap, handover) -> None:
+    """A finished fly run into the rerun sinks asked for (after the run: its timing is not touched)."""
+    if not _view_options(args).enabled:
+        return
+    from .scenario.build import build_approach
+    from .view.recording import Recording
+    from .view.runs import record_fly
+    from .view.scene import Scene
+
+    viewer = _start_viewer(args)
+    beam_tan = approach.beam_tan if approach is not None else build_approach(cfg).model.beam_tan
+    rec = Recording(_view_options(args), Scene.from_config(cfg), beam_tan, viewer.grpc_url if viewer else None)
+    record_fly(rec, summary, approach, trap, handover)
+    rec.close()
+    if args.rrd:
+        print(f"recording: {args.rrd}", file=sys.stderr)
+    if viewer is not None:
+        viewer.serve_until_interrupted()
 
 
 def _spread(values: list[float]) -> dict:
@@ -237,6 +291,8 @@ def cmd_bench(args) -> int:
         return _bench_rom(args)
     if args.name == "hil":
         return _bench_hil(args)
+    if args.name == "view":
+        return _bench_view(args)
     cfg = _load(args)
     run_approach(cfg)  # compile and warm up
     rtf, step_us = [], []
@@ -425,15 +481,24 @@ def cmd_hil(args) -> int:
     opts = HilOptions(lockstep=args.lockstep, rate_hz=args.rate, duration_s=args.duration, priority=args.realtime_priority,
                       cpu=args.cpu, dump_path=args.dump)
     say = lambda m: print(m, file=sys.stderr)  # noqa: E731
-    out = run_session(cfg, _hil_settings(args), args.link, args.backend, args.rom, opts, say=say)
+    view = _view_options(args)
+    view.check()
+    viewer = _start_viewer(args)
+    out = run_session(cfg, _hil_settings(args), args.link, args.backend, args.rom, opts, say=say, view_opts=view,
+                      grpc_url=viewer.grpc_url if viewer else None)
     _emit(args, out, _hil_text(out))
+    if args.rrd:
+        say(f"recording: {args.rrd}")
+    if viewer is not None:
+        viewer.serve_until_interrupted()
     return 0 if out["outcome"] in ("stopped", "threshold", "duration reached") else 1
 
 
 def _bench_hil(args) -> int:
     from .runtime.session import bench_hil
 
-    out = bench_hil(_load(args), _hil_settings(args), args.seconds, args.rom, args.hil_file,
+    out = bench_hil(_load(args), _hil_settings(args), 60.0 if args.seconds is None else args.seconds, args.rom,
+                    args.hil_file,
                     say=lambda m: print(m, file=sys.stderr))
     _emit(args, out, (
         f"hil at 1 kHz for {out['seconds']:g} s (ROM backend, Zenoh link, external reference controller; "
@@ -445,6 +510,23 @@ def _bench_hil(args) -> int:
         + "\n".join(f"  empty frames, spinning the last {e['spin_us']:g} us of each wait: lateness p99 "
                     f"{e['lateness_us_p99']:.1f} us, max {e['lateness_us_max']:.0f} us, overruns "
                     f"{100 * e['overrun_fraction']:.3f} %" for e in out["empty_loop"])))
+    return 0
+
+
+def _bench_view(args) -> int:
+    import tempfile
+
+    from .runtime.session import bench_view
+
+    seconds = 10.0 if args.seconds is None else args.seconds
+    with tempfile.TemporaryDirectory(prefix="tailhook-bench-view-") as d:
+        out = bench_view(_load(args), _hil_settings(args), seconds, Path(d), args.repeats, args.rom, args.hil_file,
+                         say=lambda m: print(m, file=sys.stderr))
+    _emit(args, out, (
+        f"view at 1 kHz for {seconds:g} s of simulation ({args.repeats} repeats each, alternated; ROM backend, Zenoh "
+        f"link, external reference controller, .rrd sink): the loop's compute per frame (median of the runs' means) {out['compute_us_mean_without']:.1f} us "
+        f"without the view, {out['compute_us_mean_with']:.1f} us with it: {100 * out['overhead_mean']:+.1f} % "
+        f"(medians {100 * out['overhead_p50']:+.1f} %); the staging call alone {out['stage_us']['median']:.2f} us a frame"))
     return 0
 
 
@@ -464,6 +546,7 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--scenario", choices=("default", "arrest"), default="default",
                    help="default: the whole approach and trap; arrest: start at the threshold with scenario "
                    "[arrest]'s engaging conditions (paper Table 5 case) for quick loads runs")
+    _view_args(f)
     f.add_argument("--coupling", choices=("monolithic", "partitioned"), default="monolithic",
                    help="full-order coupling: the airframe inside the Newmark system (paper) or integrated by "
                    "the flight model with the ground loads through the seam")
@@ -505,6 +588,7 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--backend", choices=("rom", "none"), default="rom", help="ground loads after the threshold: rom "
                    "(default) or none (end at the threshold)")
     h.add_argument("--rom", metavar="FILE", help="ROM artifact (default: the shipped one)")
+    _view_args(h)
     h.add_argument("--duration", type=float, metavar="S", help="stop after S simulated seconds")
     h.add_argument("--hil-file", metavar="FILE", help="HIL settings TOML (rates, links, failsafes, sensors; default: "
                    "the shipped hil.toml)")
@@ -517,11 +601,12 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="benchmarks: approach (real-time factor of the batch approach), "
                        "fullorder (FEM step time against OpenSeesPy), datagen (runs per hour, 1 and 2 workers), "
                        "rom (one frame of all ground ROMs; speed-up against the full-order trap), hil (the real-time loop's "
-                       "timing with the Zenoh link and the external controller)")
-    b.add_argument("name", metavar="NAME", choices=("approach", "fullorder", "datagen", "rom", "hil"),
-                   help="approach, fullorder, datagen, rom or hil")
-    b.add_argument("--seconds", type=float, default=60.0, metavar="S", help="hil: seconds at the real-time rate "
-                   "(default 60)")
+                       "timing with the Zenoh link and the external controller), view (what the live rerun view adds to the loop's "
+                       "compute)")
+    b.add_argument("name", metavar="NAME", choices=("approach", "fullorder", "datagen", "rom", "hil", "view"),
+                   help="approach, fullorder, datagen, rom, hil or view")
+    b.add_argument("--seconds", type=float, default=None, metavar="S", help="hil, view: seconds at the real-time rate "
+                   "(default 60 for hil, 10 for view)")
     b.add_argument("--hil-file", metavar="FILE", help="hil: HIL settings TOML (default: the shipped hil.toml)")
     b.add_argument("--rom", metavar="FILE", help="rom: the artifact (default: the shipped one)")
     b.add_argument("--repeats", type=int, default=5, metavar="N", help="timed repeats after a warm-up (default 5)")

@@ -38,6 +38,7 @@ class HilOptions:
 
 
 RESEND_S = 0.1  # waiting for an answer, the frame is sent again this often
+WARN_EVENTS = ("controls stale", "lockstep lost", "no controller", "overrun", "diverged", "bolter", "time limit")
 
 
 class _Stop:
@@ -60,8 +61,9 @@ def _write_dump(path: str, ring: np.ndarray, n: int) -> str:
     return str(p)
 
 
-def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict:
-    """Run the scenario against `link` (hil/links: send, receive, timing, event, counters, close)."""
+def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print, view=None) -> dict:
+    """Run the scenario against `link` (hil/links: send, receive, timing, event, counters, close);
+    view: a hil.view.live.LiveView that stages every frame and gets every event, or None."""
     warm_up(cfg, rom)
     plant = HilPlant(cfg, rom)
     # Repeats fly fresh plants built now, before the clock starts (a build takes milliseconds).
@@ -88,6 +90,11 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
     notes = apply_process_settings(opts.priority, opts.cpu)
     for m in notes:
         say(m)
+    def event(t_s: float, name: str, detail: str = "") -> None:
+        link.event(t_s, name, detail)
+        if view is not None:
+            view.event(t_s, f"{name} {detail}".rstrip(), "WARN" if name in WARN_EVENTS else "INFO")
+
     stale = {"count": 0, "frames": 0, "now": False}
     lockstep_lost = False
     startup_s = 0.0
@@ -105,7 +112,7 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
             if plant.phase == ENDED:
                 if not spares:
                     break
-                link.event(plant.t_s, "scenario restarted", plant.outcome or "")
+                event(plant.t_s, "scenario restarted", plant.outcome or "")
                 plant, events_sent = spares.pop(), 0
                 runs += 1
             if not opts.lockstep and k > 0:
@@ -142,7 +149,7 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
                     pacer.start()
                 if (opts.lockstep or k == 0) and got is None:
                     lockstep_lost = True
-                    link.event(plant.t_s, "lockstep lost" if k > 0 else "no controller",
+                    event(plant.t_s, "lockstep lost" if k > 0 else "no controller",
                                f"no controls for frame {k} within {timeout:g} s")
                     break
                 fresh = got is not None and (opts.lockstep or time.monotonic_ns() - got[1] <= max_age_ns)
@@ -150,32 +157,37 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
                     cmd[:] = got[0]
                     if stale["now"]:
                         stale["now"] = False
-                        link.event(plant.t_s, "controls restored")
+                        event(plant.t_s, "controls restored")
                 else:
                     if not stale["now"] and (got is not None or k > 0):
                         stale["now"] = True
                         stale["count"] += 1
-                        link.event(plant.t_s, "controls stale", f"{fs['on_stale']} (older than {fs['controls_max_age_s']:g} s)")
+                        event(plant.t_s, "controls stale", f"{fs['on_stale']} (older than {fs['controls_max_age_s']:g} s)")
                     if fs["on_stale"] == "neutral" or got is None:
                         cmd[:] = neutral
             if stale["now"]:
                 stale["frames"] += 1
             plant.step(cmd)
             ring[k % ring.shape[0]] = plant.truth
+            if view is not None:
+                view.stage(plant, cmd)
             while events_sent < len(plant.events):
                 e = plant.events[events_sent]
-                link.event(float(e.t_s), e.name, e.detail)
+                event(float(e.t_s), e.name, e.detail)
                 if not opts.quiet:
                     say(f"t = {float(e.t_s):8.3f} s  {e.name} {e.detail}".rstrip())
                 events_sent += 1
             done = time.monotonic_ns()
             overran = not opts.lockstep and k > 0 and done > deadline + pacer.period_ns
-            timer.record(done - wake - waited_ns, max(0, wake - deadline) if not opts.lockstep else 0, overran)
+            late_ns = max(0, wake - deadline) if not opts.lockstep else 0
+            timer.record(done - wake - waited_ns, late_ns, overran)
+            if view is not None:
+                view.timing[0], view.timing[1] = (done - wake - waited_ns) / 1e3, late_ns / 1e3
             if k % timing_div == 0 and k > 0:
                 link.timing(dict(timer.report(timing_div), t_s=plant.t_s))
             if overran and sch["overrun_policy"] == "halt":
                 overran_halt = True
-                link.event(plant.t_s, "overrun", f"frame {k} took {(done - wake) / 1e3:.0f} us; halting")
+                event(plant.t_s, "overrun", f"frame {k} took {(done - wake) / 1e3:.0f} us; halting")
                 k += 1
                 break
             k += 1
@@ -202,5 +214,5 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print) -> dict
         summary["outcome"] = "duration reached"
     if plant.outcome == "diverged":
         summary["dump"] = _write_dump(opts.dump_path, ring, k)
-    link.event(plant.t_s, "run ended", summary["outcome"])
+    event(plant.t_s, "run ended", summary["outcome"])
     return summary

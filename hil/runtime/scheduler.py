@@ -41,7 +41,8 @@ class FrameTimer:
         us = lambda a, q: float(np.percentile(a, q)) / 1e3  # noqa: E731
         return {"frames": int(c.size), "overruns": self.overruns,
                 "lateness_us_p50": us(lat, 50), "lateness_us_p99": us(lat, 99), "lateness_us_max": float(lat.max()) / 1e3,
-                "compute_us_p50": us(c, 50), "compute_us_p99": us(c, 99), "compute_us_max": float(c.max()) / 1e3}
+                "compute_us_mean": float(c.mean()) / 1e3, "compute_us_p50": us(c, 50), "compute_us_p99": us(c, 99),
+                "compute_us_max": float(c.max()) / 1e3}
 
 
 class Pacer:

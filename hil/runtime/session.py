@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import statistics
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +41,9 @@ def open_link(kind: str, cfg: Config, settings: dict, base_dir: Path | None = No
 
 
 def run_session(cfg: Config, settings: dict, link_kind: str, backend: str, rom_path: str | None, opts: HilOptions,
-                say=print, base_dir: Path | None = None) -> dict:
+                say=print, base_dir: Path | None = None, view_opts=None, grpc_url: str | None = None) -> dict:
+    """view_opts: hil.view.recording.ViewOptions (the run recorded live), with a started viewer's
+    grpc_url for --view and --web."""
     rom = None
     if backend == "rom":
         from ..roms import load_rom
@@ -49,11 +52,21 @@ def run_session(cfg: Config, settings: dict, link_kind: str, backend: str, rom_p
     elif backend != "none":
         raise ConfigError(f"--backend {backend!r}: the HIL loop runs with rom (real time) or none (the run ends at "
                           "the engagement threshold); the full-order model is not real time")
+    view = None
+    if view_opts is not None and view_opts.enabled:
+        from ..scenario.build import build_approach
+        from ..view.live import LiveView
+        from ..view.scene import Scene
+
+        view = LiveView(view_opts, Scene.from_config(cfg), build_approach(cfg).model.beam_tan,
+                        cfg.scenario["approach"]["dt_s"], grpc_url)
     link = open_link(link_kind, cfg, settings, base_dir)
     try:
-        return run_hil(cfg, settings, link, rom, opts, say=say)
+        return run_hil(cfg, settings, link, rom, opts, say=say, view=view)
     finally:
         link.close()
+        if view is not None:
+            view.close()
 
 
 def _reference_fc(link: str, settings_path: str | None) -> "subprocess.Popen":
@@ -65,6 +78,68 @@ def _reference_fc(link: str, settings_path: str | None) -> "subprocess.Popen":
     if settings_path:
         cmd += ["--hil-file", str(settings_path)]
     return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def bench_view(cfg: Config, settings: dict, seconds: float, rrd_dir: Path, repeats: int = 2, rom_path: str | None = None,
+               settings_path: str | None = None, say=print) -> dict:
+    """The loop at its rate for `seconds` of simulation with the ROM backend, the Zenoh link and the
+    external reference controller, without and with the live view recording to an .rrd file
+    (every frame's scalars, the 3D scene at its rate), alternated `repeats` times: the loop's
+    per-frame compute with the view over without (the median over the repeats of each run's mean and
+    median), and the staging call's own cost, timed alone."""
+    from ..view.recording import ViewOptions
+
+    runs = {"without": [], "with": []}
+    for r in range(repeats):
+        for mode in ("without", "with"):
+            fc = _reference_fc("zenoh", settings_path)
+            view = ViewOptions(rrd=str(rrd_dir / f"bench_view_{r}.rrd")) if mode == "with" else None
+            try:
+                opts = HilOptions(duration_s=seconds, quiet=True, repeat=True)
+                res = run_session(cfg, settings, "zenoh", "rom", rom_path, opts, say=say, view_opts=view)
+            finally:
+                fc.terminate()
+                fc.wait(10)
+            t = res["timing"]
+            runs[mode].append({k: t[k] for k in ("frames", "compute_us_mean", "compute_us_p50", "compute_us_p99",
+                                                  "overruns")})
+            if view is not None:
+                runs[mode][-1]["rrd_bytes"] = Path(view.rrd).stat().st_size
+            say(f"bench view: {mode} the view, run {r + 1}/{repeats}: compute mean {t['compute_us_mean']:.1f} us, "
+                f"p50 {t['compute_us_p50']:.1f} us")
+    med = lambda mode, k: statistics.median(x[k] for x in runs[mode])  # noqa: E731
+    return {"benchmark": "view", "seconds": seconds, "repeats": repeats, "runs": runs,
+            "compute_us_mean_without": med("without", "compute_us_mean"), "compute_us_mean_with": med("with", "compute_us_mean"),
+            "overhead_mean": med("with", "compute_us_mean") / med("without", "compute_us_mean") - 1.0,
+            "overhead_p50": med("with", "compute_us_p50") / med("without", "compute_us_p50") - 1.0,
+            "stage_us": _stage_cost_us(cfg, rrd_dir)}
+
+
+def _stage_cost_us(cfg: Config, rrd_dir: Path, frames: int = 20000) -> dict:
+    """The loop's side of the view alone: LiveView.stage on an airborne plant, frames times (median
+    of 5 rounds, per call)."""
+    import time
+
+    from ..scenario.build import build_approach
+    from ..view.live import LiveView
+    from ..view.recording import ViewOptions
+    from ..view.scene import Scene
+    from .plant import HilPlant
+
+    plant = HilPlant(cfg)
+    cmd = plant.trim_cmd.copy()
+    view = LiveView(ViewOptions(rrd=str(rrd_dir / "stage.rrd")), Scene.from_config(cfg),
+                    build_approach(cfg).model.beam_tan, plant.dt)
+    try:
+        rounds = []
+        for _ in range(5):
+            t0 = time.perf_counter_ns()
+            for _ in range(frames):
+                view.stage(plant, cmd)
+            rounds.append((time.perf_counter_ns() - t0) / frames / 1e3)
+    finally:
+        view.close()
+    return {"median": statistics.median(rounds), "min": min(rounds)}
 
 
 def bench_hil(cfg: Config, settings: dict, seconds: float, rom_path: str | None = None,

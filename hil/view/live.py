@@ -1,0 +1,250 @@
+"""The HIL loop's live recorder: the loop stages each frame into a shared-memory ring (one compiled
+call, no rerun call, no allocation), and a separate logger process turns what is new every
+FLUSH_S into view tracks and sends them to the recording's sinks -- so logging never takes the
+loop's core or its interpreter lock.
+
+Each staged row: the frame's time, the aircraft's pose in the landing-area frame (z down), the
+phase, the plant's TRUTH, the commands, the ground ROMs' diagnostics (zero while airborne) and the
+previous frame's compute and lateness [us]. A logger that falls more than the ring behind drops
+the oldest rows and says so in the event log."""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import os
+import queue
+import time
+from multiprocessing import shared_memory
+
+import numpy as np
+from numba import njit
+from scipy.spatial.transform import Rotation
+
+from fullorder.arrest import GRAVITY_MPS2
+from rom.handle import new_handle
+from rom.runtime import DIAG, DIAGNOSTICS
+
+from ..control.interface import N_CMD
+from ..frames import dcm_to_quat, quat_to_dcm
+from ..runtime.plant import N_TRUTH, TRAP, TRUTH
+from .recording import Recording, ViewOptions
+from .scene import Scene
+from .tracks import DEG, GEARS, Tracks
+
+FLUSH_S = 0.1           # the logger sends what is new this often
+LOGGER_NICE = 10
+RING_S = 8.0            # the ring holds this much simulated time at the physics rate
+C_T, C_POS, C_QUAT, C_PHASE, C_TRUTH = 0, 1, 4, 8, 9
+C_CMD = C_TRUTH + N_TRUTH
+C_DIAG = C_CMD + N_CMD
+C_TIMING = C_DIAG + len(DIAGNOSTICS)
+N_COLS = C_TIMING + 2
+_Q = TRUTH["qw"]
+
+
+@njit(cache=True, inline="always")
+def _put(ring, count, truth, cmd, timing, phase):
+    row = ring[count[0] % ring.shape[0]]
+    row[C_T] = truth[0]
+    row[C_PHASE] = phase
+    for j in range(truth.shape[0]):
+        row[C_TRUTH + j] = truth[j]
+    for j in range(cmd.shape[0]):
+        row[C_CMD + j] = cmd[j]
+    row[C_TIMING], row[C_TIMING + 1] = timing[0], timing[1]
+    return row
+
+
+@njit(cache=True, inline="always")
+def _ship_point(ship_dcm, ship_pos, truth, ramp, i):
+    """Coordinate i of the CG (truth's NED position) in the ship frame from the ramp."""
+    return (ship_dcm[0, i] * (truth[1] - ship_pos[0]) + ship_dcm[1, i] * (truth[2] - ship_pos[1])
+            + ship_dcm[2, i] * (truth[3] - ship_pos[2]) - ramp[i])
+
+
+@njit(cache=True)
+def stage_airborne(h):
+    """Stage an airborne frame: the NED truth turned into the moving deck's landing-area frame.
+    h.model: (ring, count, truth, cmd, timing, ship_pos, ship_dcm (ship -> NED), ramp (ship frame),
+    angled [rad], three 3x3 scratch matrices); h.state: unused."""
+    ring, count, truth, cmd, timing, ship_pos, ship_dcm, ramp, angled, r_bn, r_sl, r_bl = h.model
+    row = _put(ring, count, truth, cmd, timing, 0.0)
+    ca, sa = math.cos(angled), math.sin(angled)
+    # landing-area frame <- ship frame: Rz(angled)^T, after the ramp offset
+    r_sl[0, 0], r_sl[0, 1], r_sl[1, 0], r_sl[1, 1], r_sl[2, 2] = ca, sa, -sa, ca, 1.0
+    quat_to_dcm(truth, _Q, r_bn)
+    x, y, z = _ship_point(ship_dcm, ship_pos, truth, ramp, 0), _ship_point(ship_dcm, ship_pos, truth, ramp, 1), \
+        _ship_point(ship_dcm, ship_pos, truth, ramp, 2)
+    row[C_POS], row[C_POS + 1], row[C_POS + 2] = ca * x + sa * y, -sa * x + ca * y, z
+    for i in range(3):
+        for j in range(3):
+            acc = 0.0
+            for k in range(3):
+                acc += ship_dcm[k, i] * r_bn[k, j]  # ship <- body
+            r_bl[i, j] = acc
+    for j in range(3):
+        a0, a1 = r_bl[0, j], r_bl[1, j]
+        r_bl[0, j], r_bl[1, j] = ca * a0 + sa * a1, -sa * a0 + ca * a1
+    dcm_to_quat(r_bl, row[C_QUAT:C_QUAT + 4])
+    for j in range(C_DIAG, C_TIMING):
+        row[j] = 0.0
+    count[0] += 1
+
+
+@njit(cache=True)
+def stage_trap(h):
+    """Stage a trap frame. h.model: (ring, count, truth, cmd, timing, x13 (the trap's airframe state
+    in the landing-area frame), diag (the ground ROMs' diagnostics)); h.state: unused."""
+    ring, count, truth, cmd, timing, x13, diag = h.model
+    row = _put(ring, count, truth, cmd, timing, 1.0)
+    for i in range(3):
+        row[C_POS + i] = x13[i]
+    for i in range(4):
+        row[C_QUAT + i] = x13[6 + i]
+    for j in range(diag.shape[0]):
+        row[C_DIAG + j] = diag[j]
+    count[0] += 1
+
+
+def rows_to_tracks(rows: np.ndarray, scene: Scene) -> Tracks:
+    """Staged rows of one phase as view tracks."""
+    t = rows[:, C_T]
+    n = len(t)
+    tv = lambda k: rows[:, C_TRUTH + TRUTH[k]]  # noqa: E731
+    dg = lambda k: rows[:, C_DIAG + DIAG[k]]  # noqa: E731
+    q = rows[:, C_QUAT:C_QUAT + 4]
+    yaw, pitch, roll = Rotation.from_quat(q, scalar_first=True).as_euler("ZYX").T
+    trap = rows[0, C_PHASE] > 0.5
+    series = {
+        "airspeed_mps": tv("airspeed_mps")[:, None],
+        "sink_rate_mps": tv("vd_mps")[:, None],
+        "angle_of_attack_deg": DEG * tv("alpha_rad")[:, None],
+        "attitude_deg": DEG * np.column_stack([roll, pitch, yaw]),
+        "controls_deg": DEG * rows[:, C_CMD:C_CMD + 4],
+        "throttle": rows[:, C_CMD + 4:C_CMD + 5],
+        "deceleration_g": -tv("fx_mps2")[:, None] / GRAVITY_MPS2,
+        "loop_us": rows[:, C_TIMING:C_TIMING + 2],
+    }
+    stroke = np.zeros((n, 3))
+    theta = np.full(n, scene.hook_deployed_rad)
+    if trap:
+        stroke = np.column_stack([dg(f"{g}_stroke_m") for g in GEARS])
+        theta = dg("hook_pitch_rad")
+        kN = lambda *keys: np.column_stack([dg(k) for k in keys]) / 1e3  # noqa: E731
+        series.update({
+            "hook_load_kN": tv("hook_load_N")[:, None] / 1e3,
+            "cable_tension_kN": kN("cable_left_N", "cable_right_N", "purchase_left_N", "purchase_right_N"),
+            "gear_vertical_kN": kN(*(f"{g}_tire_N" for g in GEARS)),
+            "gear_lateral_kN": kN(*(f"{g}_tire_lat_N" for g in GEARS)),
+            "strut_stroke_m": stroke,
+        })
+    wire = np.where(tv("engaged") > 0.5, np.rint(tv("wire")), 0).astype(np.int64)
+    return Tracks(t, rows[:, C_POS:C_POS + 3], q, theta, stroke, wire, series)
+
+
+def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptions, scene: Scene, beam_tan: float,
+                 grpc_url: str | None, stop, events, ready) -> None:
+    """The logger process: every FLUSH_S, the rows staged since the last batch into the recording.
+    It runs at a lower priority (nice LOGGER_NICE), so that it yields the cores to the loop and
+    the flight controller."""
+    os.nice(LOGGER_NICE)
+    ring_shm, count_shm = shared_memory.SharedMemory(ring_name), shared_memory.SharedMemory(count_name)
+    try:
+        ring = np.ndarray((capacity, N_COLS), dtype=np.float64, buffer=ring_shm.buf)
+        count = np.ndarray((1,), dtype=np.int64, buffer=count_shm.buf)
+        rec = Recording(opts, scene, beam_tan, grpc_url, name="hil")
+        ready.set()
+        done, dropped = 0, 0
+        while True:
+            stopping = stop.wait(FLUSH_S)
+            n = int(count[0])
+            if n - done > capacity - 64:  # lapped: the oldest rows are being overwritten
+                dropped += n - (capacity - 64) - done
+                rec.event(float(ring[(n - 1) % capacity, C_T]), f"view: {dropped} frames dropped (logger behind)",
+                          "WARN")
+                done = n - (capacity - 64)
+            if n > done:
+                rows = ring[np.arange(done, n) % capacity]
+                done = n
+                cut = np.flatnonzero(np.diff(rows[:, C_PHASE]) != 0) + 1
+                for part in np.split(rows, cut):
+                    rec.send_tracks(rows_to_tracks(part, scene))
+            while True:
+                try:
+                    t_s, text, level = events.get_nowait()
+                except queue.Empty:
+                    break
+                rec.event(t_s, text, level)
+            if stopping and int(count[0]) == done:
+                break
+        rec.close()
+    finally:
+        del ring, count
+        ring_shm.close()
+        count_shm.close()
+
+
+class LiveView:
+    """The loop's side: `stage(plant)` once a frame (after the plant's step), `event(...)` for the
+    loop's and the plant's events, `close()` at the end (waits for the logger to send the rest)."""
+
+    def __init__(self, opts: ViewOptions, scene: Scene, beam_tan: float, dt_s: float, grpc_url: str | None = None):
+        capacity = int(round(RING_S / dt_s))
+        self._ring_shm = shared_memory.SharedMemory(create=True, size=capacity * N_COLS * 8)
+        self._count_shm = shared_memory.SharedMemory(create=True, size=8)
+        self.ring = np.ndarray((capacity, N_COLS), dtype=np.float64, buffer=self._ring_shm.buf)
+        self.count = np.ndarray((1,), dtype=np.int64, buffer=self._count_shm.buf)
+        self.count[0] = 0
+        self.timing = np.zeros(2)   # the previous frame's compute and lateness [us], set by the loop
+        ctx = mp.get_context("spawn")
+        self._stop, self._events, ready = ctx.Event(), ctx.Queue(), ctx.Event()
+        self._proc = ctx.Process(target=_logger_main, name="tailhook-view", daemon=True,
+                                 args=(self._ring_shm.name, self._count_shm.name, capacity, opts, scene, beam_tan,
+                                       grpc_url, self._stop, self._events, ready))
+        self._proc.start()
+        t_end = time.monotonic() + 120.0
+        while not ready.wait(0.1):
+            if not self._proc.is_alive() or time.monotonic() > t_end:
+                self.close()
+                raise RuntimeError(f"the view's logger process did not start (exit code {self._proc.exitcode})")
+        self._plant, self._phase, self._stage, self._handle = None, None, None, None
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """Compile (or load) both staging kernels and their handles before any clock starts."""
+        base = (self.ring, self.count, np.zeros(N_TRUTH), np.zeros(N_CMD), self.timing)
+        stage_airborne(new_handle((*base, np.zeros(3), np.eye(3), np.zeros(3), 0.0, np.zeros((3, 3)), np.zeros((3, 3)),
+                                   np.zeros((3, 3))), ()))
+        stage_trap(new_handle((*base, np.zeros(13), np.zeros(len(DIAGNOSTICS))), ()))
+        self.count[0] = 0
+
+    def _bind(self, plant, cmd: np.ndarray) -> None:
+        base = (self.ring, self.count, plant.truth, cmd, self.timing)
+        if plant.phase == TRAP:
+            self._stage, model = stage_trap, (*base, plant.setup.x, plant.setup.ground.diag)
+        else:
+            st, c = plant.sim.state, plant.sim.model.carrier
+            self._stage, model = stage_airborne, (*base, st.ship_pos, st.ship_dcm, c.ramp, c.angled, np.zeros((3, 3)),
+                                                  np.zeros((3, 3)), np.zeros((3, 3)))
+        self._handle = new_handle(model, ())
+        self._plant, self._phase = plant, plant.phase
+
+    def stage(self, plant, cmd: np.ndarray) -> None:
+        """Stage the frame plant has just stepped with the commands cmd (the same array every frame)."""
+        if plant is not self._plant or (plant.phase != self._phase and plant.phase == TRAP):
+            self._bind(plant, cmd)
+        self._stage(self._handle)
+
+    def event(self, t_s: float, text: str, level: str = "INFO") -> None:
+        self._events.put_nowait((float(t_s), text, level))
+
+    def close(self) -> None:
+        self._stop.set()
+        self._proc.join(timeout=120.0)
+        if self._proc.is_alive():
+            self._proc.kill()
+        del self.ring, self.count
+        for shm in (self._ring_shm, self._count_shm):
+            shm.close()
+            shm.unlink()

@@ -1,0 +1,113 @@
+"""A run's time histories as view tracks: the aircraft's pose, hook and struts, the engaged wire,
+and the time-series groups of scene.PLOT_GROUPS, from the approach log (simulation LOG_CHANNELS),
+the trap log (fullorder.arrest CHANNELS, either backend) or the HIL loop's frames (live.py)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from fullorder.arrest import COL, GRAVITY_MPS2
+
+from ..scenario.simulation import LOG
+from .scene import Scene
+
+DEG = 180.0 / math.pi
+GEARS = ("nose", "main_left", "main_right")
+
+
+@dataclass
+class Tracks:
+    """n samples of a run on the scenario's clock; positions in the landing-area frame (z down)."""
+    t_s: np.ndarray              # (n,) s
+    cg_m: np.ndarray             # (n, 3) centre of gravity
+    quat_wxyz: np.ndarray        # (n, 4) attitude body (FRD) -> landing-area frame
+    hook_theta_rad: np.ndarray   # (n,) hook angle below the body's aft axis
+    stroke_m: np.ndarray         # (n, 3) strut strokes: nose, main left, main right
+    wire: np.ndarray             # (n,) engaged wire (1-based), 0 while none is
+    series: dict = field(default_factory=dict)  # PLOT_GROUPS key -> (n, k) values
+
+    def hook_tip_m(self, scene: Scene) -> np.ndarray:
+        """(n, 3) the hook's point in the landing-area frame."""
+        d = np.column_stack([-np.cos(self.hook_theta_rad), np.zeros(len(self.t_s)), np.sin(self.hook_theta_rad)])
+        tip_b = scene.hook_pivot_b_m + scene.hook_length_m * d
+        return self.cg_m + Rotation.from_quat(self.quat_wxyz, scalar_first=True).apply(tip_b)
+
+
+def _decel_g(t: np.ndarray, forward_mps: np.ndarray) -> np.ndarray:
+    """Deceleration along the landing axis [g] (positive slowing down)."""
+    if len(t) < 2:
+        return np.zeros(len(t))
+    return -np.gradient(forward_mps, t) / GRAVITY_MPS2
+
+
+def _landing_heading(scene: Scene) -> float:
+    return scene.heading_rad + scene.angled_rad
+
+
+def approach_tracks(log: np.ndarray, scene: Scene) -> Tracks:
+    """The airborne phases (LOG rows): the hook's place relative to the aim point in the level
+    landing frame gives the position; the NED attitude is turned onto the landing axis."""
+    c = lambda k: log[:, LOG[k]]  # noqa: E731
+    t = c("t_s")
+    psi = _landing_heading(scene)
+    rot = Rotation.from_euler("z", -psi) * Rotation.from_euler("ZYX", np.column_stack(
+        [c("yaw_rad"), c("pitch_rad"), c("roll_rad")]))
+    hook = np.column_stack([scene.aim_x_m - c("range_m"), c("lateral_m"), -c("aim_height_m")])
+    cg = hook - rot.apply(scene.hook_point_b_m)
+    n = len(t)
+    yaw = np.angle(np.exp(1j * (c("yaw_rad") - psi)))
+    series = {
+        "airspeed_mps": c("airspeed_mps")[:, None],
+        "sink_rate_mps": -c("climb_rate_mps")[:, None],
+        "angle_of_attack_deg": DEG * c("alpha_rad")[:, None],
+        "attitude_deg": DEG * np.column_stack([c("roll_rad"), c("pitch_rad"), yaw]),
+        "controls_deg": DEG * np.column_stack([c(k) for k in ("elevator_rad", "aileron_rad", "rudder_rad",
+                                                              "flap_rad")]),
+        "throttle": c("throttle")[:, None],
+        "deceleration_g": _decel_g(t, -c("range_rate_mps"))[:, None],
+    }
+    return Tracks(t, cg, rot.as_quat(scalar_first=True), np.full(n, scene.hook_deployed_rad), np.zeros((n, 3)),
+                  np.zeros(n, dtype=np.int64), series)
+
+
+def trap_tracks(log: np.ndarray, t0_s: float, scene: Scene, wind_m_s: np.ndarray, surfaces_rad: np.ndarray) -> Tracks:
+    """The trap (CHANNELS rows, t from the handover at scenario time t0_s) with the air's velocity
+    wind_m_s (landing-area frame) and the surfaces locked at surfaces_rad."""
+    c = lambda k: log[:, COL[k]]  # noqa: E731
+    t = c("t_s") + t0_s
+    n = len(t)
+    cg = np.column_stack([c("x_m"), c("y_m"), c("z_m")])
+    q = np.column_stack([c(k) for k in ("quat_w", "quat_x", "quat_y", "quat_z")])
+    rot = Rotation.from_quat(q, scalar_first=True)
+    throat = np.column_stack([c("throat_x_m"), c("throat_y_m"), c("throat_z_m")])
+    if np.any(throat != 0.0):  # the full-order hook: its angle from where the throat is
+        d = rot.inv().apply(throat - cg) - scene.hook_pivot_b_m
+        theta = np.arctan2(d[:, 2], -d[:, 0])
+    else:                      # the ROM's lumped hook logs its angle
+        theta = c("hook_pitch_rad")
+    v = np.column_stack([c("vx_mps"), c("vy_mps"), c("vz_mps")])
+    v_air_b = rot.inv().apply(v - wind_m_s)
+    kN = lambda *keys: np.column_stack([c(k) for k in keys]) / 1e3  # noqa: E731
+    series = {
+        "hook_load_kN": kN("hook_load_N"),
+        "cable_tension_kN": kN("cable_left_N", "cable_right_N", "purchase_left_N", "purchase_right_N"),
+        "gear_vertical_kN": kN(*(f"{g}_tire_N" for g in GEARS)),
+        "gear_lateral_kN": kN(*(f"{g}_tire_lat_N" for g in GEARS)),
+        "strut_stroke_m": np.column_stack([c(f"{g}_stroke_m") for g in GEARS]),
+        "buffer_hydraulic_kN": kN(*(f"{g}_oil_N" for g in GEARS)),
+        "airspeed_mps": np.linalg.norm(v_air_b, axis=1)[:, None],
+        "sink_rate_mps": c("vz_mps")[:, None],
+        "angle_of_attack_deg": DEG * np.arctan2(v_air_b[:, 2], v_air_b[:, 0])[:, None],
+        "attitude_deg": DEG * np.column_stack([c("roll_rad"), c("pitch_rad"), c("yaw_rad")]),
+        "controls_deg": np.tile(DEG * np.asarray(surfaces_rad, dtype=float), (n, 1)),
+        "deceleration_g": _decel_g(t, c("vx_mps"))[:, None],
+    }
+    # What a backend does not model stays zero in its log (the ROM's oil load): not drawn.
+    series = {k: v for k, v in series.items() if np.any(v != 0.0)}
+    wire = np.where(c("engaged") > 0.5, np.rint(c("wire")), 0).astype(np.int64)
+    return Tracks(t, cg, q, theta, np.column_stack([c(f"{g}_stroke_m") for g in GEARS]), wire, series)
+

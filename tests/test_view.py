@@ -1,0 +1,214 @@
+"""The rerun view: recordings read back with rerun's own reader (rerun.chunk.RrdReader) -- the
+entities and timelines a fly run and a live HIL run hold, the loads in them against the run's
+summary, the frames (the aircraft's pose continuous across the airborne-to-trap handover, in both
+the batch and the live path), the staging call allocating nothing, and bad view options refused."""
+
+import json
+import math
+import time
+from collections import defaultdict
+
+import numpy as np
+import pytest
+from numba.core.runtime import rtsys
+from rerun.chunk import RrdReader
+from scipy.spatial.transform import Rotation
+
+from hil.cli import main
+from hil.config import load_config, load_hil_settings
+from hil.roms import load_rom
+from hil.runtime.loop import HilOptions, run_hil
+from hil.runtime.plant import HilPlant
+from hil.scenario.build import build_approach
+from hil.view.live import LiveView
+from hil.view.recording import ViewError, ViewOptions
+from hil.view.scene import Scene
+
+POSE_HZ = 50.0
+
+
+def _read(path):
+    """entity path -> its temporal chunks, each {column name: values} (sim_time in ns)."""
+    out = defaultdict(list)
+    for chunk in RrdReader(path).stream():
+        if chunk.is_static:
+            continue
+        b = chunk.to_record_batch()
+        cols = {}
+        for name in b.schema.names:
+            if name in ("log_time", "log_tick", "rerun.controls.RowId"):
+                continue
+            col = b.column(name)
+            cols[name] = (col.cast("int64") if name == "sim_time" else col).to_pylist()
+        out[chunk.entity_path].append(cols)
+    return out
+
+
+def _column(rec, entity, component):
+    """(t [s], values) of one component of an entity, in time order."""
+    t, v = [], []
+    for cols in rec[entity]:
+        if component in cols:
+            t += cols["sim_time"]
+            v += cols[component]
+    order = np.argsort(t, kind="stable")
+    return np.array(t, dtype=float)[order] / 1e9, [v[i] for i in order]
+
+
+def _poses(rec):
+    t, v = _column(rec, "/world/aircraft", "Transform3D:translation")
+    return t, np.array([p[0] for p in v])
+
+
+def _scalars(rec, group):
+    t, v = _column(rec, f"/plots/{group}", "Scalars:scalars")
+    return t, np.array(v, dtype=float)
+
+
+def _handover_jump_m(t, pos, t_threshold):
+    """The pose's step across the threshold, less what the aircraft flies between the two samples."""
+    i = np.searchsorted(t, t_threshold, side="right")
+    a, b = i - 1, i
+    v = (pos[a] - pos[a - 1]) / (t[a] - t[a - 1])
+    return float(np.linalg.norm(pos[b] - (pos[a] + v * (t[b] - t[a]))))
+
+
+@pytest.fixture(scope="module")
+def fly_recording(tmp_path_factory):
+    path = tmp_path_factory.mktemp("view") / "fly.rrd"
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        code = main(["fly", "--no-deck-motion", "--rrd", str(path), "--json"])
+    assert code == 0
+    return _read(str(path)), json.loads(buf.getvalue().strip().splitlines()[-1]), path
+
+
+def test_a_fly_recording_holds_the_scene_the_series_and_the_events(fly_recording):
+    rec, s, path = fly_recording
+    assert not path.with_name(path.name + ".partial").exists()  # renamed whole when the recording closed
+    for ent in ("/world/aircraft", "/world/aircraft/hook", "/world/aircraft/struts", "/world/trail",
+                f"/world/deck/wires/{s['wire']}", "/plots/hook_load_kN", "/plots/gear_vertical_kN",
+                "/plots/cable_tension_kN", "/plots/strut_stroke_m", "/plots/airspeed_mps", "/plots/controls_deg",
+                "/events"):
+        assert ent in rec, ent
+    t, load = _scalars(rec, "hook_load_kN")
+    assert load.max() == pytest.approx(s["peak_hook_load_kN"], rel=1e-9)
+    _, tires = _scalars(rec, "gear_vertical_kN")
+    assert tires.max(axis=0) == pytest.approx([s["peak_nlg_kN"], s["peak_mlg_left_kN"], s["peak_mlg_right_kN"]],
+                                              rel=1e-9)
+    texts = [x[0] for x in _column(rec, "/events", "TextLog:text")[1]]
+    assert any(x.startswith(f"engaged wire {s['wire']}") for x in texts) and any(x.startswith("stopped") for x in texts)
+    assert any(x.startswith("touchdown main left gear") for x in texts)
+
+
+def test_the_fly_recordings_aircraft_is_where_the_run_put_it(fly_recording):
+    rec, s, _ = fly_recording
+    t, pos = _poses(rec)
+    cfg = load_config()
+    wires = cfg.carrier["wires"]["distance_from_ramp_m"]
+    assert np.all(np.diff(t) > 0) and np.median(np.diff(t)) == pytest.approx(1.0 / POSE_HZ, rel=0.05)
+    assert pos[0, 0] < -500.0 and pos[0, 2] > 20.0     # view frame: far aft of the ramp and above the deck
+    # z up, y to port: at the stop the CG sits above the deck, the stopping distance past where it engaged.
+    assert 0.5 < pos[-1, 2] < 4.0
+    assert pos[-1, 0] - wires[s["wire"] - 1] == pytest.approx(s["stopping_distance_m"], abs=8.0)
+    assert s["threshold_lateral_m"] == pytest.approx(-np.interp(s["t_threshold_s"], t, pos[:, 1]), abs=0.5)
+    # The approach (level landing frame from the aim point) and the trap (landing-area frame) meet at
+    # the threshold: with the deck still, the same place.
+    assert _handover_jump_m(t, pos, s["t_threshold_s"]) < 0.05
+
+
+class _LawLink:
+    """An in-process controller: the built-in law on the plant's observation, answered at once."""
+    name = "test"
+    sensor_phase = 0
+
+    def __init__(self):
+        self.cmd = None
+
+    def send(self, k, plant, imu, gps, state_due, link_due):
+        from hil.control.reference_law import law_step
+
+        if plant.phase == "airborne":
+            if self.cmd is None:
+                self.cmd = plant.trim_cmd.copy()
+            law_step(plant.sim.law, plant.sim.law_state, plant.obs, plant.dt, self.cmd)
+
+    def receive(self, k, lockstep, timeout_s):
+        return self.cmd.copy(), time.monotonic_ns()
+
+    def timing(self, report):
+        pass
+
+    def event(self, t_s, name, detail=""):
+        pass
+
+    def counters(self):
+        return {}
+
+
+def test_a_live_hil_recording_has_every_frame_and_a_continuous_pose(tmp_path):
+    cfg = load_config()
+    rom = load_rom(None, cfg)
+    hil = load_hil_settings()
+    hil["rates"]["link_divisor"] = 1  # the law at every frame, as the batch run flies it
+    path = tmp_path / "hil.rrd"
+    view = LiveView(ViewOptions(rrd=str(path)), Scene.from_config(cfg), build_approach(cfg).model.beam_tan, 1e-3)
+    try:
+        res = run_hil(cfg, hil, _LawLink(), rom, HilOptions(lockstep=True, quiet=True), say=lambda m: None, view=view)
+    finally:
+        view.close()
+    assert res["outcome"] == "stopped", res
+    rec = _read(str(path))
+    t_loop, loop_us = _scalars(rec, "loop_us")
+    assert len(t_loop) == res["frames"] and np.all(np.isfinite(loop_us))  # every frame's scalars
+    t, load = _scalars(rec, "hook_load_kN")
+    assert load.max() == pytest.approx(res["peak_hook_load_kN"], rel=1e-9)
+    tp, pos = _poses(rec)
+    assert len(tp) == pytest.approx(res["sim_s"] * POSE_HZ, abs=2)
+    # Airborne, the pose comes from the NED truth and the moving deck; in the trap, from the trap's
+    # landing-area frame fixed at the threshold: one place at the handover, deck motion and all.
+    assert _handover_jump_m(tp, pos, res["t_threshold_s"]) < 0.05
+    q = np.array([p[0] for p in _column(rec, "/world/aircraft", "Transform3D:quaternion")[1]])
+    i = np.searchsorted(tp, res["t_threshold_s"], side="right")
+    turn = (Rotation.from_quat(q[i]) * Rotation.from_quat(q[i - 1]).inv()).magnitude()
+    assert math.degrees(turn) < 0.5
+    texts = [x[0] for x in _column(rec, "/events", "TextLog:text")[1]]
+    assert "glide path captured" in texts and any(x.startswith("engaged wire") for x in texts)
+
+
+def test_staging_a_frame_allocates_nothing(tmp_path):
+    cfg = load_config()
+    plant = HilPlant(cfg)
+    cmd = plant.trim_cmd.copy()
+    view = LiveView(ViewOptions(rrd=str(tmp_path / "a.rrd")), Scene.from_config(cfg), 0.05, plant.dt)
+    try:
+        view.stage(plant, cmd)
+        allocs = 0
+        for _ in range(1000):
+            plant.step(cmd)
+            before = rtsys.get_allocation_stats().alloc
+            view.stage(plant, cmd)
+            allocs += rtsys.get_allocation_stats().alloc - before
+        assert view.count[0] == 1001
+    finally:
+        view.close()
+    assert allocs == 0
+
+
+@pytest.mark.parametrize("opts, words", [
+    (ViewOptions(view=True, web=True), "choose one viewer"),
+    (ViewOptions(web=True, web_port=70000), "--web-port 70000"),
+    (ViewOptions(rrd="/no/such/dir/x.rrd"), "directory does not exist"),
+    (ViewOptions(rrd="x.rrd", pose_hz=0.0), "--view-rate 0"),
+])
+def test_bad_view_options_are_refused_with_what_is_wrong(opts, words):
+    with pytest.raises(ViewError, match=words):
+        opts.check()
+
+
+def test_a_recording_of_several_approaches_is_refused(capsys):
+    assert main(["fly", "--seeds", "2", "--rrd", "x.rrd"]) == 2
+    assert "leave out --seeds" in capsys.readouterr().err
