@@ -216,14 +216,12 @@ def _record_fly(args, cfg: Config, summary: dict, approach, trap, handover) -> N
     """A finished fly run into the rerun sinks asked for (after the run: its timing is not touched)."""
     if not _view_options(args).enabled:
         return
-    from .scenario.build import build_approach
     from .view.recording import Recording
     from .view.runs import record_fly
     from .view.scene import Scene
 
     viewer = _start_viewer(args)
-    beam_tan = approach.beam_tan if approach is not None else build_approach(cfg).model.beam_tan
-    rec = Recording(_view_options(args), Scene.from_config(cfg), beam_tan, viewer.grpc_url if viewer else None)
+    rec = Recording(_view_options(args), Scene.from_config(cfg), viewer.grpc_url if viewer else None)
     record_fly(rec, summary, approach, trap, handover)
     rec.close()
     if args.rrd:
@@ -513,6 +511,14 @@ def _bench_hil(args) -> int:
     return 0
 
 
+def cmd_report(args) -> int:
+    from .report import write_report
+
+    out = write_report(_load(args), Path(args.out), progress=lambda m: print(m, file=sys.stderr))
+    _emit(args, out, f"report: {Path(args.out) / 'report.md'} and {len(out['files']) - 1} figures")
+    return 0
+
+
 def _bench_view(args) -> int:
     import tempfile
 
@@ -598,6 +604,9 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--cpu", type=int, metavar="N", help="pin the process to CPU N")
     h.add_argument("--dump", default="hil_dump.npz", metavar="FILE", help="where the last frames go if the state "
                    "turns non-finite (default hil_dump.npz)")
+    rp = sub.add_parser("report", help="the validation report: the paper's cases (trim, default approach and trap, "
+                        "Table 5) run now, figures like the paper's and a Markdown page of the paper's numbers beside ours")
+    rp.add_argument("--out", metavar="DIR", required=True, help="directory for report.md and its PNG figures (created)")
     b = sub.add_parser("bench", help="benchmarks: approach (real-time factor of the batch approach), "
                        "fullorder (FEM step time against OpenSeesPy), datagen (runs per hour, 1 and 2 workers), "
                        "rom (one frame of all ground ROMs; speed-up against the full-order trap), hil (the real-time loop's "
@@ -611,7 +620,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--rom", metavar="FILE", help="rom: the artifact (default: the shipped one)")
     b.add_argument("--repeats", type=int, default=5, metavar="N", help="timed repeats after a warm-up (default 5)")
     b.add_argument("--run-s", type=float, default=0.3, metavar="S", help="datagen: simulated seconds per run (default 0.3)")
-    for sp in (t, f, d, tr, v, b, h):
+    for sp in (t, f, d, tr, v, b, h, rp):
         _config_args(sp)
         sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     for sp in (t, f, d, v):
@@ -624,6 +633,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.set_defaults(run=cmd_validate)
     b.set_defaults(run=cmd_bench)
     h.set_defaults(run=cmd_hil)
+    rp.set_defaults(run=cmd_report)
     return p
 
 

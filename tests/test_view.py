@@ -19,7 +19,6 @@ from hil.config import load_config, load_hil_settings
 from hil.roms import load_rom
 from hil.runtime.loop import HilOptions, run_hil
 from hil.runtime.plant import HilPlant
-from hil.scenario.build import build_approach
 from hil.view.live import LiveView
 from hil.view.recording import ViewError, ViewOptions
 from hil.view.scene import Scene
@@ -120,6 +119,18 @@ def test_the_fly_recordings_aircraft_is_where_the_run_put_it(fly_recording):
     assert _handover_jump_m(t, pos, s["t_threshold_s"]) < 0.05
 
 
+def test_the_approach_cues_show_the_controller_on_the_glide_path_and_the_wire_it_caught(fly_recording):
+    rec, s, _ = fly_recording
+    t, glide = _scalars(rec, "glide_slope_deviation_deg")
+    _, aoa = _scalars(rec, "aoa_indexer_deg")
+    _, lineup = _scalars(rec, "lineup_deviation_m")
+    _, wire = _scalars(rec, "wire_predicted")
+    on_path = (t > 10.0) & (t < s["t_threshold_s"] - 3.0)  # the stabilised descent
+    assert np.median(np.abs(glide[on_path])) < 0.3 and np.median(np.abs(aoa[on_path])) < 1.0
+    assert np.median(np.abs(lineup[on_path])) < 1.0
+    assert wire[-1, 0] == s["wire"]  # at the threshold the path points at the wire the hook then caught
+
+
 class _LawLink:
     """An in-process controller: the built-in law on the plant's observation, answered at once."""
     name = "test"
@@ -155,7 +166,7 @@ def test_a_live_hil_recording_has_every_frame_and_a_continuous_pose(tmp_path):
     hil = load_hil_settings()
     hil["rates"]["link_divisor"] = 1  # the law at every frame, as the batch run flies it
     path = tmp_path / "hil.rrd"
-    view = LiveView(ViewOptions(rrd=str(path)), Scene.from_config(cfg), build_approach(cfg).model.beam_tan, 1e-3)
+    view = LiveView(ViewOptions(rrd=str(path)), Scene.from_config(cfg), 1e-3)
     try:
         res = run_hil(cfg, hil, _LawLink(), rom, HilOptions(lockstep=True, quiet=True), say=lambda m: None, view=view)
     finally:
@@ -183,7 +194,7 @@ def test_staging_a_frame_allocates_nothing(tmp_path):
     cfg = load_config()
     plant = HilPlant(cfg)
     cmd = plant.trim_cmd.copy()
-    view = LiveView(ViewOptions(rrd=str(tmp_path / "a.rrd")), Scene.from_config(cfg), 0.05, plant.dt)
+    view = LiveView(ViewOptions(rrd=str(tmp_path / "a.rrd")), Scene.from_config(cfg), plant.dt)
     try:
         view.stage(plant, cmd)
         allocs = 0

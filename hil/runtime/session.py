@@ -54,12 +54,10 @@ def run_session(cfg: Config, settings: dict, link_kind: str, backend: str, rom_p
                           "the engagement threshold); the full-order model is not real time")
     view = None
     if view_opts is not None and view_opts.enabled:
-        from ..scenario.build import build_approach
         from ..view.live import LiveView
         from ..view.scene import Scene
 
-        view = LiveView(view_opts, Scene.from_config(cfg), build_approach(cfg).model.beam_tan,
-                        cfg.scenario["approach"]["dt_s"], grpc_url)
+        view = LiveView(view_opts, Scene.from_config(cfg), cfg.scenario["approach"]["dt_s"], grpc_url)
     link = open_link(link_kind, cfg, settings, base_dir)
     try:
         return run_hil(cfg, settings, link, rom, opts, say=say, view=view)
@@ -120,7 +118,6 @@ def _stage_cost_us(cfg: Config, rrd_dir: Path, frames: int = 20000) -> dict:
     of 5 rounds, per call)."""
     import time
 
-    from ..scenario.build import build_approach
     from ..view.live import LiveView
     from ..view.recording import ViewOptions
     from ..view.scene import Scene
@@ -128,8 +125,7 @@ def _stage_cost_us(cfg: Config, rrd_dir: Path, frames: int = 20000) -> dict:
 
     plant = HilPlant(cfg)
     cmd = plant.trim_cmd.copy()
-    view = LiveView(ViewOptions(rrd=str(rrd_dir / "stage.rrd")), Scene.from_config(cfg),
-                    build_approach(cfg).model.beam_tan, plant.dt)
+    view = LiveView(ViewOptions(rrd=str(rrd_dir / "stage.rrd")), Scene.from_config(cfg), plant.dt)
     try:
         rounds = []
         for _ in range(5):

@@ -25,12 +25,13 @@ from fullorder.arrest import GRAVITY_MPS2
 from rom.handle import new_handle
 from rom.runtime import DIAG, DIAGNOSTICS
 
-from ..control.interface import N_CMD
+from ..control.interface import (N_CMD, N_OBS, OBS_AIM_HEIGHT, OBS_ALPHA, OBS_CLIMB_RATE, OBS_HOOK_HEIGHT,
+                                 OBS_LATERAL, OBS_RANGE, OBS_RANGE_RATE)
 from ..frames import dcm_to_quat, quat_to_dcm
 from ..runtime.plant import N_TRUTH, TRAP, TRUTH
 from .recording import Recording, ViewOptions
 from .scene import Scene
-from .tracks import DEG, GEARS, Tracks
+from .tracks import DEG, GEARS, Tracks, cue_series
 
 FLUSH_S = 0.1           # the logger sends what is new this often
 LOGGER_NICE = 10
@@ -38,14 +39,17 @@ RING_S = 8.0            # the ring holds this much simulated time at the physics
 C_T, C_POS, C_QUAT, C_PHASE, C_TRUTH = 0, 1, 4, 8, 9
 C_CMD = C_TRUTH + N_TRUTH
 C_DIAG = C_CMD + N_CMD
-C_TIMING = C_DIAG + len(DIAGNOSTICS)
+C_OBS = C_DIAG + len(DIAGNOSTICS)
+C_TIMING = C_OBS + N_OBS
 N_COLS = C_TIMING + 2
 _Q = TRUTH["qw"]
 
 
 @njit(cache=True, inline="always")
-def _put(ring, count, truth, cmd, timing, phase):
+def _put(ring, count, truth, cmd, timing, obs, phase):
     row = ring[count[0] % ring.shape[0]]
+    for j in range(obs.shape[0]):
+        row[C_OBS + j] = obs[j]
     row[C_T] = truth[0]
     row[C_PHASE] = phase
     for j in range(truth.shape[0]):
@@ -66,10 +70,10 @@ def _ship_point(ship_dcm, ship_pos, truth, ramp, i):
 @njit(cache=True)
 def stage_airborne(h):
     """Stage an airborne frame: the NED truth turned into the moving deck's landing-area frame.
-    h.model: (ring, count, truth, cmd, timing, ship_pos, ship_dcm (ship -> NED), ramp (ship frame),
-    angled [rad], three 3x3 scratch matrices); h.state: unused."""
-    ring, count, truth, cmd, timing, ship_pos, ship_dcm, ramp, angled, r_bn, r_sl, r_bl = h.model
-    row = _put(ring, count, truth, cmd, timing, 0.0)
+    h.model: (ring, count, truth, cmd, timing, obs, ship_pos, ship_dcm (ship -> NED), ramp (ship
+    frame), angled [rad], three 3x3 scratch matrices); h.state: unused."""
+    ring, count, truth, cmd, timing, obs, ship_pos, ship_dcm, ramp, angled, r_bn, r_sl, r_bl = h.model
+    row = _put(ring, count, truth, cmd, timing, obs, 0.0)
     ca, sa = math.cos(angled), math.sin(angled)
     # landing-area frame <- ship frame: Rz(angled)^T, after the ramp offset
     r_sl[0, 0], r_sl[0, 1], r_sl[1, 0], r_sl[1, 1], r_sl[2, 2] = ca, sa, -sa, ca, 1.0
@@ -94,10 +98,10 @@ def stage_airborne(h):
 
 @njit(cache=True)
 def stage_trap(h):
-    """Stage a trap frame. h.model: (ring, count, truth, cmd, timing, x13 (the trap's airframe state
-    in the landing-area frame), diag (the ground ROMs' diagnostics)); h.state: unused."""
-    ring, count, truth, cmd, timing, x13, diag = h.model
-    row = _put(ring, count, truth, cmd, timing, 1.0)
+    """Stage a trap frame. h.model: (ring, count, truth, cmd, timing, obs, x13 (the trap's airframe
+    state in the landing-area frame), diag (the ground ROMs' diagnostics)); h.state: unused."""
+    ring, count, truth, cmd, timing, obs, x13, diag = h.model
+    row = _put(ring, count, truth, cmd, timing, obs, 1.0)
     for i in range(3):
         row[C_POS + i] = x13[i]
     for i in range(4):
@@ -128,7 +132,12 @@ def rows_to_tracks(rows: np.ndarray, scene: Scene) -> Tracks:
     }
     stroke = np.zeros((n, 3))
     theta = np.full(n, scene.hook_deployed_rad)
-    if trap:
+    if not trap:  # the observation stops at the threshold
+        ob = lambda i: rows[:, C_OBS + i]  # noqa: E731
+        series.update(cue_series(scene, scene.aim_x_m - ob(OBS_RANGE), ob(OBS_LATERAL), ob(OBS_HOOK_HEIGHT),
+                                 ob(OBS_AIM_HEIGHT), ob(OBS_RANGE), -ob(OBS_RANGE_RATE), -ob(OBS_CLIMB_RATE),
+                                 ob(OBS_ALPHA)))
+    else:
         stroke = np.column_stack([dg(f"{g}_stroke_m") for g in GEARS])
         theta = dg("hook_pitch_rad")
         kN = lambda *keys: np.column_stack([dg(k) for k in keys]) / 1e3  # noqa: E731
@@ -143,7 +152,7 @@ def rows_to_tracks(rows: np.ndarray, scene: Scene) -> Tracks:
     return Tracks(t, rows[:, C_POS:C_POS + 3], q, theta, stroke, wire, series)
 
 
-def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptions, scene: Scene, beam_tan: float,
+def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptions, scene: Scene,
                  grpc_url: str | None, stop, events, ready) -> None:
     """The logger process: every FLUSH_S, the rows staged since the last batch into the recording.
     It runs at a lower priority (nice LOGGER_NICE), so that it yields the cores to the loop and
@@ -153,7 +162,7 @@ def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptio
     try:
         ring = np.ndarray((capacity, N_COLS), dtype=np.float64, buffer=ring_shm.buf)
         count = np.ndarray((1,), dtype=np.int64, buffer=count_shm.buf)
-        rec = Recording(opts, scene, beam_tan, grpc_url, name="hil")
+        rec = Recording(opts, scene, grpc_url, name="hil")
         ready.set()
         done, dropped = 0, 0
         while True:
@@ -189,7 +198,7 @@ class LiveView:
     """The loop's side: `stage(plant)` once a frame (after the plant's step), `event(...)` for the
     loop's and the plant's events, `close()` at the end (waits for the logger to send the rest)."""
 
-    def __init__(self, opts: ViewOptions, scene: Scene, beam_tan: float, dt_s: float, grpc_url: str | None = None):
+    def __init__(self, opts: ViewOptions, scene: Scene, dt_s: float, grpc_url: str | None = None):
         capacity = int(round(RING_S / dt_s))
         self._ring_shm = shared_memory.SharedMemory(create=True, size=capacity * N_COLS * 8)
         self._count_shm = shared_memory.SharedMemory(create=True, size=8)
@@ -200,7 +209,7 @@ class LiveView:
         ctx = mp.get_context("spawn")
         self._stop, self._events, ready = ctx.Event(), ctx.Queue(), ctx.Event()
         self._proc = ctx.Process(target=_logger_main, name="tailhook-view", daemon=True,
-                                 args=(self._ring_shm.name, self._count_shm.name, capacity, opts, scene, beam_tan,
+                                 args=(self._ring_shm.name, self._count_shm.name, capacity, opts, scene,
                                        grpc_url, self._stop, self._events, ready))
         self._proc.start()
         t_end = time.monotonic() + 120.0
@@ -213,14 +222,14 @@ class LiveView:
 
     def _warm_up(self) -> None:
         """Compile (or load) both staging kernels and their handles before any clock starts."""
-        base = (self.ring, self.count, np.zeros(N_TRUTH), np.zeros(N_CMD), self.timing)
+        base = (self.ring, self.count, np.zeros(N_TRUTH), np.zeros(N_CMD), self.timing, np.zeros(N_OBS))
         stage_airborne(new_handle((*base, np.zeros(3), np.eye(3), np.zeros(3), 0.0, np.zeros((3, 3)), np.zeros((3, 3)),
                                    np.zeros((3, 3))), ()))
         stage_trap(new_handle((*base, np.zeros(13), np.zeros(len(DIAGNOSTICS))), ()))
         self.count[0] = 0
 
     def _bind(self, plant, cmd: np.ndarray) -> None:
-        base = (self.ring, self.count, plant.truth, cmd, self.timing)
+        base = (self.ring, self.count, plant.truth, cmd, self.timing, plant.obs)
         if plant.phase == TRAP:
             self._stage, model = stage_trap, (*base, plant.setup.x, plant.setup.ground.diag)
         else:

@@ -132,7 +132,7 @@ class Recording:
     """One rerun recording of a run: the static scene and blueprint at open, then tracks, live
     batches and events on the sim_time timeline [s]. grpc_url: a started Viewer's."""
 
-    def __init__(self, opts: ViewOptions, scene: Scene, beam_tan: float, grpc_url: str | None = None,
+    def __init__(self, opts: ViewOptions, scene: Scene, grpc_url: str | None = None,
                  name: str = "tailhook"):
         import rerun as rr
 
@@ -148,7 +148,7 @@ class Recording:
             sinks.append(rr.GrpcSink(grpc_url))
         self.rec.set_sinks(*sinks)
         self.rec.send_blueprint(blueprint())
-        log_static_scene(self.rec, scene, beam_tan)
+        log_static_scene(self.rec, scene)
         for group, names in PLOT_GROUPS.items():
             self.rec.log(f"plots/{group}", rr.SeriesLines(names=list(names)), static=True)
         self.rec.log("world/aircraft/tires", rr.Points3D.from_fields(radii=0.35, colors=[[40, 40, 40]]), static=True)

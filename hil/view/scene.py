@@ -52,9 +52,14 @@ class Scene:
     hook_length_m: float
     hook_deployed_rad: float
     hook_point_b_m: np.ndarray       # (3,) deployed hook point
+    beam_tan: float                  # the glide path's slope in the deck frame (the lens setting)
+    alpha_on_speed_rad: float        # the approach's angle of attack (the AoA indexer's on-speed)
 
     @staticmethod
     def from_config(cfg: Config) -> "Scene":
+        from ..scenario.build import build_approach
+
+        approach = build_approach(cfg)
         c, a, lg = cfg.carrier, cfg.aircraft, cfg.landing_gear
         g, h = a["gear"], a["hook"]
         ag = cfg.arresting_gear["pendant"]
@@ -71,6 +76,7 @@ class Scene:
                                       lg["main"]["extended_length_m"]]),
             hook_pivot_b_m=np.array(h["pivot_m"], dtype=float), hook_length_m=float(h["length_m"]),
             hook_deployed_rad=math.radians(h["deployed_angle_deg"]), hook_point_b_m=hook_point_body(h),
+            beam_tan=float(approach.model.beam_tan), alpha_on_speed_rad=float(approach.law.alpha_cmd),
         )
 
     def ship_to_landing(self, xy_ship: np.ndarray) -> np.ndarray:
@@ -107,13 +113,13 @@ def deck_outline_ship() -> np.ndarray:
                      [-150.0, -20.0]])
 
 
-def glide_path(scene: Scene, beam_tan: float) -> np.ndarray:
+def glide_path(scene: Scene) -> np.ndarray:
     """The ideal glide path: the beam from the aim point aft (landing-area frame, z down)."""
     r = np.linspace(0.0, GLIDE_PATH_RANGE_M, 2)
-    return np.column_stack([scene.aim_x_m - r, np.zeros(2), -r * beam_tan])
+    return np.column_stack([scene.aim_x_m - r, np.zeros(2), -r * scene.beam_tan])
 
 
-def log_static_scene(rec, scene: Scene, beam_tan: float) -> None:
+def log_static_scene(rec, scene: Scene) -> None:
     """The deck, its markings and wires, the glide path and the aircraft's outline (static)."""
     import rerun as rr
 
@@ -130,7 +136,7 @@ def log_static_scene(rec, scene: Scene, beam_tan: float) -> None:
             static=True)
     rec.log("world/deck/aim_point", rr.Points3D([to_view([scene.aim_x_m, 0.0, 0.0])], colors=[[60, 220, 90]],
                                                 radii=0.6), static=True)
-    rec.log("world/glide_path", rr.LineStrips3D([to_view(glide_path(scene, beam_tan))], colors=[[60, 220, 90]],
+    rec.log("world/glide_path", rr.LineStrips3D([to_view(glide_path(scene))], colors=[[60, 220, 90]],
                                                 radii=0.08), static=True)
     rec.log("world/aircraft/outline", rr.LineStrips3D([to_view(s) for s in scene.aircraft_outline_b()],
                                                       colors=[[90, 160, 255]], radii=0.06), static=True)
@@ -167,5 +173,9 @@ PLOT_GROUPS = {
     "controls_deg": ("elevator", "aileron", "rudder", "flap"),
     "throttle": ("throttle",),
     "deceleration_g": ("along the landing axis",),
+    "glide_slope_deviation_deg": ("meatball: above the glide path +",),
+    "lineup_deviation_m": ("starboard of the centreline +",),
+    "aoa_indexer_deg": ("above on-speed + (slow)",),
+    "wire_predicted": ("wire the hook would catch",),
     "loop_us": ("frame compute", "wake late"),
 }

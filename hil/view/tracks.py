@@ -44,6 +44,20 @@ def _decel_g(t: np.ndarray, forward_mps: np.ndarray) -> np.ndarray:
     return -np.gradient(forward_mps, t) / GRAVITY_MPS2
 
 
+def cue_series(scene: Scene, hook_x_m, lateral_m, hook_height_m, aim_height_m, range_m, closure_mps, sink_mps,
+               alpha_rad) -> dict:
+    """The pilot's cues on the approach: the optical landing system's meatball (the hook's angle above
+    the aim point less the beam's, deg), line-up (m, starboard +), the AoA indexer (deg above the
+    on-speed angle of attack: + slow) and the wire the hook would catch on its present flight path
+    (touchdown where the path meets the deck; 0: past the last wire)."""
+    glide = np.degrees(np.arctan2(aim_height_m, np.maximum(range_m, 1.0)) - math.atan(scene.beam_tan))
+    x_td = hook_x_m + hook_height_m * closure_mps / np.maximum(sink_mps, 0.1)
+    nxt = np.searchsorted(scene.wires_x_m, x_td)  # the first wire past the touchdown point
+    wire = np.where(nxt < len(scene.wires_x_m), nxt + 1, 0).astype(float)
+    return {"glide_slope_deviation_deg": glide[:, None], "lineup_deviation_m": np.asarray(lateral_m)[:, None],
+            "aoa_indexer_deg": DEG * (alpha_rad - scene.alpha_on_speed_rad)[:, None], "wire_predicted": wire[:, None]}
+
+
 def _landing_heading(scene: Scene) -> float:
     return scene.heading_rad + scene.angled_rad
 
@@ -69,6 +83,8 @@ def approach_tracks(log: np.ndarray, scene: Scene) -> Tracks:
                                                               "flap_rad")]),
         "throttle": c("throttle")[:, None],
         "deceleration_g": _decel_g(t, -c("range_rate_mps"))[:, None],
+        **cue_series(scene, hook[:, 0], c("lateral_m"), c("hook_height_m"), c("aim_height_m"), c("range_m"),
+                     -c("range_rate_mps"), -c("climb_rate_mps"), c("alpha_rad")),
     }
     return Tracks(t, cg, rot.as_quat(scalar_first=True), np.full(n, scene.hook_deployed_rad), np.zeros((n, 3)),
                   np.zeros(n, dtype=np.int64), series)
