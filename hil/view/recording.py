@@ -13,6 +13,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -60,13 +61,15 @@ class ViewOptions:
             raise ViewError(f"--rrd {self.rrd}: its directory does not exist")
 
 
-def _wait_port(proc: subprocess.Popen, port: int, timeout_s: float = 20.0) -> None:
+def _wait_port(proc: subprocess.Popen, errors, port: int, timeout_s: float = 20.0) -> None:
     import socket
 
     t_end = time.monotonic() + timeout_s
     while time.monotonic() < t_end:
         if proc.poll() is not None:
-            raise ViewError(f"the rerun viewer exited at start (code {proc.returncode}): {proc.stderr.read().decode()[-400:]}")
+            errors.seek(0)
+            raise ViewError(f"the rerun viewer exited at start (code {proc.returncode}): "
+                            f"{errors.read().decode(errors='replace')[-400:]}")
         with socket.socket() as s:
             if s.connect_ex((LOCALHOST, port)) == 0:
                 return
@@ -87,15 +90,17 @@ class Viewer:
             cmd += ["--serve-web", "--web-viewer-port", str(opts.web_port), "--server-memory-limit", "1GiB"]
         # Its own session: the native viewer outlives the run; the web server (python -m rerun and the
         # viewer binary it starts) is stopped as one process group.
-        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
-        _wait_port(proc, opts.grpc_port)
+        # Its messages go to a temporary file (a pipe nobody reads would fill and stall it).
+        errors = tempfile.TemporaryFile()
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=errors, start_new_session=True)
+        _wait_port(proc, errors, opts.grpc_port)
         self.grpc_url = f"rerun+http://{LOCALHOST}:{opts.grpc_port}/proxy"
         self.web_url = None
         self.proc = proc if opts.web else None  # the native viewer is the user's window
         if self.proc is not None:
             atexit.register(self.stop)
         if opts.web:
-            _wait_port(proc, opts.web_port)
+            _wait_port(proc, errors, opts.web_port)
             self.web_url = f"http://{LOCALHOST}:{opts.web_port}/?url={self.grpc_url}"
             say(f"rerun web viewer: {self.web_url}")
 

@@ -16,8 +16,9 @@ from ..airframe.model import hook_point_body
 from ..config import Config
 
 FLIP = np.array([1.0, -1.0, -1.0])  # S: landing-area frame (z down) <-> view frame (z up)
-GLIDE_PATH_RANGE_M = 2000.0          # how far aft of the aim point the ideal glide path is drawn
+GLIDE_PATH_RANGE_M = 800.0           # how far aft of the aim point the ideal glide path is drawn
 WIRE_HEIGHT_M = 0.05                 # the pendants are drawn this far above the deck
+CHASE_EYE_M = (-45.0, 30.0, 18.0)    # the 3D view's eye at the start, view frame (it then follows the aircraft)
 
 
 def to_view(p: np.ndarray) -> np.ndarray:
@@ -143,14 +144,17 @@ def log_static_scene(rec, scene: Scene) -> None:
 
 
 def blueprint():
-    """The 3D scene beside the time series and the event log."""
+    """The 3D scene (its camera following the aircraft) beside the time series and the event log."""
     import rerun.blueprint as rrb
 
     series = [rrb.TimeSeriesView(origin=f"/plots/{g}", name=g.replace("_", " ")) for g in PLOT_GROUPS]
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Vertical(rrb.Spatial3DView(origin="/world", name="deck"), rrb.TextLogView(origin="/events", name="events"),
-                         row_shares=[4, 1]),
+            rrb.Vertical(rrb.Spatial3DView(origin="/world", name="deck",
+                                           eye_controls=rrb.EyeControls3D(
+                                               position=CHASE_EYE_M, look_target=(0.0, 0.0, 0.0),
+                                               tracking_entity="/world/aircraft")),
+                         rrb.TextLogView(origin="/events", name="events"), row_shares=[4, 1]),
             rrb.Grid(*series),
             column_shares=[3, 2],
         ),
