@@ -468,6 +468,12 @@ def _hil_settings(args) -> dict:
     settings = load_hil_settings(args.hil_file)
     if getattr(args, "overrun", None):
         settings["scheduler"]["overrun_policy"] = args.overrun
+    for key in ("input", "mode"):
+        value = getattr(args, f"pilot_{key}", None)
+        if value is not None:
+            if args.link != "pilot":
+                raise ConfigError(f"--pilot-{key} is for --link pilot (this run's link is {args.link})")
+            settings["pilot"][key] = value
     return settings
 
 
@@ -586,7 +592,13 @@ def build_parser() -> argparse.ArgumentParser:
                    "full-order gears (to compare them)")
     h = sub.add_parser("hil", help="the default scenario in real time (or lockstep) against an external flight "
                        "controller over Zenoh, the PX4 simulator MAVLink protocol or ArduPilot's JSON SITL link")
-    h.add_argument("--link", choices=("zenoh", "px4", "ardupilot"), required=True, help="the link to the flight controller")
+    h.add_argument("--link", choices=("zenoh", "px4", "ardupilot", "pilot"), required=True,
+                   help="the link to the flight controller, or pilot: a pilot flies the approach (hil.toml [pilot])")
+    h.add_argument("--pilot-input", choices=("keyboard", "gamepad", "mavlink"),
+                   help="with --link pilot: the stick's source (default: hil.toml [pilot] input)")
+    h.add_argument("--pilot-mode", choices=("direct", "dlc"),
+                   help="with --link pilot: direct (stick to body rates) or dlc (stick to flight-path rate; default: "
+                        "hil.toml [pilot] mode)")
     h.add_argument("--lockstep", action="store_true", help="advance only when the controller answers, as fast as "
                    "both allow (default: paced by the wall clock)")
     h.add_argument("--rate", type=float, default=1000.0, metavar="HZ", help="physics rate (default 1000; must match "

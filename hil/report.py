@@ -158,7 +158,7 @@ ROM_ROWS = (
     ("peak main left tire load [kN]", "peak_mlg_left_kN", 0),
     ("peak main right tire load [kN]", "peak_mlg_right_kN", 0),
     ("peak nose tire load [kN]", "peak_nlg_kN", 0),
-    ("trap wall time [s]", "wall_s", 2),
+    ("trap wall time [s] (full-order: engagement to stop; ROM: threshold to stop)", "wall_s", 2),
 )
 
 
@@ -215,7 +215,9 @@ def _signed(v, digits: int) -> str:
 def _diff_cell(diff, pct, digits: int) -> str:
     if diff is None:
         return "—"
-    return _signed(diff, digits) + ("" if pct is None else f" ({pct:+.1f} %)")
+    if pct is None:
+        return _signed(diff, digits)
+    return _signed(diff, digits) + (f" ({pct:+.1f} %)" if abs(pct) >= 0.05 or pct == 0 else f" ({pct:+.2g} %)")
 
 
 def _paper_cell(value: float, source: str) -> str:
@@ -262,15 +264,22 @@ NOTES = (
 
 
 def render_markdown(rows: list[dict], rom_table: list[dict], figures: list[str], rom_info: dict | None = None,
-                    wall_s: dict | None = None, cli_args: str = "") -> str:
+                    wall_s: dict | None = None, cli_args: str = "", seed: int | None = None,
+                    environment: str | None = None) -> str:
     """report.md: the comparison tables by case, the ROM table, the figures (linked by file name,
-    relative to the page) and the notes."""
+    relative to the page) and the notes; seed: the default scenario's environment seed, environment:
+    its air wake and deck motion in words (default: both on)."""
     out = ["# tailhook validation report", "",
            "The paper's cases run by `" + _with_args("tailhook report --out DIR", cli_args) + "`: its numbers "
            "(Table 5 and §3.2) beside ours, the difference (ours − paper, and % of the paper's), and the command "
            "that gives ours. Rows marked † are derived by the report from that command's trap log (they are not "
            "in its JSON).", ""]
     for case, title in CASE_TITLES.items():
+        if case == "landing":
+            if environment is not None:
+                title = title.replace("in the air wake with deck motion", environment)
+            if seed is not None:
+                title = title.replace(", and its trap", f" (seed {seed}), and its trap")
         case_rows = [r for r in rows if r["case"] == case]
         if not case_rows:
             continue
@@ -296,6 +305,11 @@ def render_markdown(rows: list[dict], rom_table: list[dict], figures: list[str],
             d = r["digits"]
             out.append(f"| {r['quantity']} | {_num(r['fullorder'], d)} | {_num(r['rom'], d)} | "
                        f"{_diff_cell(r['difference'], r['difference_pct'], d)} | {r['command']} |")
+        walls = {r["key"]: r for r in rom_table}.get("wall_s")
+        if walls and walls["fullorder"] and walls["rom"]:
+            out += ["", f"The ROM's trap took {walls['fullorder'] / walls['rom']:.0f} times less wall time than the "
+                        "full-order trap, as the two commands report it (the full-order count starts at the "
+                        "engagement, the ROM's at the threshold: the ratio understates the ROM's speed-up a little)."]
         out.append("")
     if figures:
         out += ["## Figures", ""]
@@ -305,8 +319,8 @@ def render_markdown(rows: list[dict], rom_table: list[dict], figures: list[str],
             out += [f"![{cap}]({name})", "", f"*{cap}*", ""]
     out += ["## What differs, and why", ""] + [f"- {n}" for n in NOTES] + [""]
     if wall_s:
-        out += ["Wall time of the runs on the machine that made this page: "
-                + ", ".join(f"{k} {v:.1f} s" for k, v in wall_s.items()) + ".", ""]
+        out += ["Wall time of each run as the report made it (numba compilation included where its cache was "
+                "cold): " + ", ".join(f"{k} {v:.1f} s" for k, v in wall_s.items()) + ".", ""]
     return "\n".join(out)
 
 
@@ -470,7 +484,11 @@ def write_report(cfg: Config, out_dir: Path, progress=print, cli_args: str = "")
     rtable = rom_rows(t5, t5_rom, cli_args)
     names = [p.name for p in files]
     figures = [n for n, _ in FIGURES if n in names]
-    md = render_markdown(rows, rtable, figures, t5_rom.get("rom"), walls, cli_args)
+    env = cfg.environment
+    wake, deck = env["air_wake"]["enabled"], env["deck_motion"]["enabled"]
+    environment = ("in the air wake with deck motion" if wake and deck else "in the air wake, no deck motion" if wake
+                   else "in calm air with deck motion" if deck else "in calm air, no deck motion")
+    md = render_markdown(rows, rtable, figures, t5_rom.get("rom"), walls, cli_args, env.get("seed"), environment)
     files.append(_write_text(out_dir / "report.md", md))
     walls["total"] = time.perf_counter() - t_all
     progress(f"report: {len(files)} files in {out_dir} ({walls['total']:.0f} s)")

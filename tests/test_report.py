@@ -103,6 +103,8 @@ def test_markdown_page():
     for ln in _table_lines(md):  # five cells a row: no stray pipes
         assert ln.replace("\\|", "").count("|") == 6, ln
     assert not any(ch.isdigit() for ch in md.splitlines()[0])  # date-free title
+    calm = report.render_markdown(rows, [], [], seed=2, environment="in calm air, no deck motion")
+    assert "## Default scenario: approach in calm air, no deck motion (seed 2), and its trap" in calm
 
 
 def synthetic_trap(n: int = 400, dt: float = 0.01, peak_kN: float = 500.0, scale: float = 1.0) -> np.ndarray:

@@ -217,6 +217,11 @@ def load_hil_settings(path: str | Path | None = None) -> dict:
     key = data["px4"]["signing_key_hex"]
     if key and not re.fullmatch(r"[0-9a-fA-F]{64}", key):
         raise ConfigError(f"{p.name}: key 'px4.signing_key_hex': expected 64 hex digits (a 32-byte key) or \"\" for none")
+    axes = data["pilot"]["gamepad_axes"]
+    if any(a != int(a) for a in axes) or len(set(axes)) != 3:
+        raise ConfigError(f"{p.name}: key 'pilot.gamepad_axes': {axes}: expected three different whole SDL axis "
+                          "indices (pitch, roll, yaw)")
+    data["pilot"]["gamepad_axes"] = [int(a) for a in axes]
     cfgfile = data["zenoh"]["config_file"]
     if cfgfile and not (p.parent / cfgfile).is_file() and not Path(cfgfile).is_file():
         raise ConfigError(f"{p.name}: key 'zenoh.config_file': {cfgfile}: file not found")

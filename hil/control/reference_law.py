@@ -97,17 +97,13 @@ def _loop(law, st, k, error, dt, lo, hi):
 @njit(cache=True, inline="always")
 def law_step(law, st, obs, dt, cmd):
     """Write the commands for the next dt into cmd (N_CMD) from the observation obs."""
-    trim, lo, hi = law.trim, law.lo, law.hi
     # Guidance: path reference for the hook (glide path below the level height) -> DLC flap.
     h_gs = obs[OBS_RANGE] * law.beam_tan
     if law.glide_path and h_gs < law.level_height:
         h_ref, h_ref_rate = h_gs, obs[OBS_RANGE_RATE] * law.beam_tan
     else:
         h_ref, h_ref_rate = law.level_height, 0.0
-    e_path = min(law.path_error_limit, max(-law.path_error_limit, h_ref - obs[OBS_AIM_HEIGHT]))
-    e_path_rate = h_ref_rate - obs[OBS_AIM_HEIGHT_RATE]
-    flap = trim[CMD_FLAP] + pid(law.gains, st.pids, G_PATH, e_path, e_path_rate, dt,
-                                lo[CMD_FLAP] - trim[CMD_FLAP], hi[CMD_FLAP] - trim[CMD_FLAP])
+    flap = path_flap(law, st, h_ref - obs[OBS_AIM_HEIGHT], h_ref_rate - obs[OBS_AIM_HEIGHT_RATE], dt)
     # Line-up: offset to starboard -> roll to port.
     roll_cmd = 0.0
     if law.lineup:
@@ -123,27 +119,54 @@ def law_step(law, st, obs, dt, cmd):
     if st.locked[0] != 0.0:
         flap, roll_cmd = law.lock_flap, 0.0
     # Outer loop: attitude errors -> rate commands.
-    ql, pl, rl = law.rate_limits[0], law.rate_limits[1], law.rate_limits[2]
+    ql, pl = law.rate_limits[0], law.rate_limits[1]
     q_cmd = _loop(law, st, G_ALPHA, law.alpha_cmd - obs[OBS_ALPHA], dt, -ql, ql)
     p_cmd = _loop(law, st, G_ROLL, roll_cmd - obs[OBS_ROLL], dt, -pl, pl)
+    inner_loop(law, st, obs, q_cmd, p_cmd, coordinated_yaw_rate(law, st, obs, dt), dt, cmd)
+    # Autothrottle (off once locked).
+    cmd[CMD_THROTTLE] = law.lock_throttle if st.locked[0] != 0.0 else autothrottle(law, st, obs, dt)
+    cmd[CMD_FLAP] = flap
+
+
+@njit(cache=True, inline="always")
+def coordinated_yaw_rate(law, st, obs, dt):
+    """The yaw-rate command: the sideslip loop plus the coordinated turn's rate [rad/s]."""
+    rl = law.rate_limits[2]
     speed = max(obs[OBS_AIRSPEED], 1.0)
     turn = GRAVITY_MPS2 * math.sin(obs[OBS_ROLL]) * math.cos(obs[OBS_PITCH]) / speed
     r_cmd = -_loop(law, st, G_SIDESLIP, -obs[OBS_BETA], dt, -rl, rl) + turn
-    r_cmd = min(rl, max(-rl, r_cmd))
-    # Inner loop: rate errors -> surfaces (positive elevator is trailing edge down: nose down).
-    elevator = trim[CMD_ELEVATOR] - _loop(law, st, G_QRATE, q_cmd - obs[OBS_Q], dt,
-                                          trim[CMD_ELEVATOR] - hi[CMD_ELEVATOR],
-                                          trim[CMD_ELEVATOR] - lo[CMD_ELEVATOR])
-    aileron = trim[CMD_AILERON] + _loop(law, st, G_PRATE, p_cmd - obs[OBS_P], dt,
-                                        lo[CMD_AILERON] - trim[CMD_AILERON], hi[CMD_AILERON] - trim[CMD_AILERON])
-    rudder = trim[CMD_RUDDER] + _loop(law, st, G_RRATE, r_cmd - obs[OBS_R], dt,
-                                      lo[CMD_RUDDER] - trim[CMD_RUDDER], hi[CMD_RUDDER] - trim[CMD_RUDDER])
-    # Autothrottle (off once locked).
-    throttle = law.lock_throttle if st.locked[0] != 0.0 else trim[CMD_THROTTLE] + _loop(law, st, G_SPEED, law.airspeed_cmd - obs[OBS_AIRSPEED], dt,
-                                          lo[CMD_THROTTLE] - trim[CMD_THROTTLE],
-                                          hi[CMD_THROTTLE] - trim[CMD_THROTTLE])
-    cmd[CMD_ELEVATOR], cmd[CMD_AILERON], cmd[CMD_RUDDER] = elevator, aileron, rudder
-    cmd[CMD_FLAP], cmd[CMD_THROTTLE] = flap, throttle
+    return min(rl, max(-rl, r_cmd))
+
+
+@njit(cache=True, inline="always")
+def inner_loop(law, st, obs, q_cmd, p_cmd, r_cmd, dt, cmd):
+    """Rate errors -> elevator, aileron, rudder into cmd (positive elevator is trailing edge down:
+    nose down)."""
+    trim, lo, hi = law.trim, law.lo, law.hi
+    cmd[CMD_ELEVATOR] = trim[CMD_ELEVATOR] - _loop(law, st, G_QRATE, q_cmd - obs[OBS_Q], dt,
+                                                   trim[CMD_ELEVATOR] - hi[CMD_ELEVATOR],
+                                                   trim[CMD_ELEVATOR] - lo[CMD_ELEVATOR])
+    cmd[CMD_AILERON] = trim[CMD_AILERON] + _loop(law, st, G_PRATE, p_cmd - obs[OBS_P], dt,
+                                                 lo[CMD_AILERON] - trim[CMD_AILERON], hi[CMD_AILERON] - trim[CMD_AILERON])
+    cmd[CMD_RUDDER] = trim[CMD_RUDDER] + _loop(law, st, G_RRATE, r_cmd - obs[OBS_R], dt,
+                                               lo[CMD_RUDDER] - trim[CMD_RUDDER], hi[CMD_RUDDER] - trim[CMD_RUDDER])
+
+
+@njit(cache=True, inline="always")
+def autothrottle(law, st, obs, dt):
+    """Airspeed error -> throttle."""
+    trim, lo, hi = law.trim, law.lo, law.hi
+    return trim[CMD_THROTTLE] + _loop(law, st, G_SPEED, law.airspeed_cmd - obs[OBS_AIRSPEED], dt,
+                                      lo[CMD_THROTTLE] - trim[CMD_THROTTLE], hi[CMD_THROTTLE] - trim[CMD_THROTTLE])
+
+
+@njit(cache=True, inline="always")
+def path_flap(law, st, e_path, e_path_rate, dt):
+    """The DLC flap from the hook's height error against its path reference [m, m/s]."""
+    trim, lo, hi = law.trim, law.lo, law.hi
+    e = min(law.path_error_limit, max(-law.path_error_limit, e_path))
+    return trim[CMD_FLAP] + pid(law.gains, st.pids, G_PATH, e, e_path_rate, dt, lo[CMD_FLAP] - trim[CMD_FLAP],
+                                hi[CMD_FLAP] - trim[CMD_FLAP])
 
 
 class ReferenceLaw:

@@ -12,7 +12,7 @@ from ..config import Config, ConfigError
 from .loop import HilOptions, run_hil
 from .scheduler import empty_loop
 
-LINKS = ("zenoh", "px4", "ardupilot")
+LINKS = ("zenoh", "px4", "ardupilot", "pilot")
 EMPTY_LOOP_S = 10.0
 
 
@@ -23,8 +23,12 @@ def command_limits(cfg: Config) -> tuple[np.ndarray, np.ndarray]:
     return np.append(af.surface_lo, af.throttle_lo), np.append(af.surface_hi, af.throttle_hi)
 
 
-def open_link(kind: str, cfg: Config, settings: dict, base_dir: Path | None = None):
+def open_link(kind: str, cfg: Config, settings: dict, base_dir: Path | None = None, say=print, view=None):
     lo, hi = command_limits(cfg)
+    if kind == "pilot":
+        from ..pilot.link import PilotLink
+
+        return PilotLink(settings, float(hi[4]), say=say, view=view)
     if kind == "zenoh":
         from ..links.zenoh_link import ZenohLink
 
@@ -58,13 +62,16 @@ def run_session(cfg: Config, settings: dict, link_kind: str, backend: str, rom_p
         from ..view.scene import Scene
 
         view = LiveView(view_opts, Scene.from_config(cfg), cfg.scenario["approach"]["dt_s"], grpc_url)
-    link = open_link(link_kind, cfg, settings, base_dir)
+    link = open_link(link_kind, cfg, settings, base_dir, say=say, view=view)
     try:
-        return run_hil(cfg, settings, link, rom, opts, say=say, view=view)
+        out = run_hil(cfg, settings, link, rom, opts, say=say, view=view)
     finally:
         link.close()
         if view is not None:
             view.close()
+    if link_kind == "pilot":
+        out["debrief"] = link.debriefs
+    return out
 
 
 def _reference_fc(link: str, settings_path: str | None) -> "subprocess.Popen":
