@@ -534,11 +534,15 @@ def _bench_view(args) -> int:
     with tempfile.TemporaryDirectory(prefix="tailhook-bench-view-") as d:
         out = bench_view(_load(args), _hil_settings(args), seconds, Path(d), args.repeats, args.rom, args.hil_file,
                          say=lambda m: print(m, file=sys.stderr))
-    _emit(args, out, (
-        f"view at 1 kHz for {seconds:g} s of simulation ({args.repeats} repeats each, alternated; ROM backend, Zenoh "
-        f"link, external reference controller, .rrd sink): the loop's compute per frame (median of the runs' means) {out['compute_us_mean_without']:.1f} us "
-        f"without the view, {out['compute_us_mean_with']:.1f} us with it: {100 * out['overhead_mean']:+.1f} % "
-        f"(medians {100 * out['overhead_p50']:+.1f} %); the staging call alone {out['stage_us']['median']:.2f} us a frame"))
+    lines = [f"view ({args.repeats} repeats each, alternated; the loop's compute per frame, median of the runs' means, "
+             "without and with the view recording to an .rrd file):"]
+    for name, what in (("external", f"1 kHz for {seconds:g} s, ROM backend, the external controller over Zenoh"),
+                       ("builtin", f"1 kHz for {seconds:g} s, ROM backend, the built-in law in the loop's process")):
+        o = out[name]
+        lines.append(f"  {what}: {o['compute_us_mean_without']:.1f} -> {o['compute_us_mean_with']:.1f} us "
+                     f"({100 * o['overhead_mean']:+.1f} %; medians {100 * o['overhead_p50']:+.1f} %)")
+    lines.append(f"  the staging call alone: {out['stage_us']['median']:.2f} us a frame")
+    _emit(args, out, "\n".join(lines))
     return 0
 
 
@@ -592,8 +596,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "full-order gears (to compare them)")
     h = sub.add_parser("hil", help="the default scenario in real time (or lockstep) against an external flight "
                        "controller over Zenoh, the PX4 simulator MAVLink protocol or ArduPilot's JSON SITL link")
-    h.add_argument("--link", choices=("zenoh", "px4", "ardupilot", "pilot"), required=True,
-                   help="the link to the flight controller, or pilot: a pilot flies the approach (hil.toml [pilot])")
+    h.add_argument("--link", choices=("zenoh", "px4", "ardupilot", "pilot", "builtin"), required=True,
+                   help="the link to the flight controller; pilot: a pilot flies the approach (hil.toml [pilot]); "
+                        "builtin: the reference law in this process")
     h.add_argument("--pilot-input", choices=("keyboard", "gamepad", "mavlink"),
                    help="with --link pilot: the stick's source (default: hil.toml [pilot] input)")
     h.add_argument("--pilot-mode", choices=("direct", "dlc"),

@@ -5,7 +5,6 @@ the batch and the live path), the staging call allocating nothing, and bad view 
 
 import json
 import math
-import time
 from collections import defaultdict
 
 import numpy as np
@@ -16,6 +15,7 @@ from scipy.spatial.transform import Rotation
 
 from hil.cli import main
 from hil.config import load_config, load_hil_settings
+from hil.links.builtin_link import BuiltinLink
 from hil.roms import load_rom
 from hil.runtime.loop import HilOptions, run_hil
 from hil.runtime.plant import HilPlant
@@ -131,35 +131,6 @@ def test_the_approach_cues_show_the_controller_on_the_glide_path_and_the_wire_it
     assert wire[-1, 0] == s["wire"]  # at the threshold the path points at the wire the hook then caught
 
 
-class _LawLink:
-    """An in-process controller: the built-in law on the plant's observation, answered at once."""
-    name = "test"
-    sensor_phase = 0
-
-    def __init__(self):
-        self.cmd = None
-
-    def send(self, k, plant, imu, gps, state_due, link_due):
-        from hil.control.reference_law import law_step
-
-        if plant.phase == "airborne":
-            if self.cmd is None:
-                self.cmd = plant.trim_cmd.copy()
-            law_step(plant.sim.law, plant.sim.law_state, plant.obs, plant.dt, self.cmd)
-
-    def receive(self, k, lockstep, timeout_s):
-        return self.cmd.copy(), time.monotonic_ns()
-
-    def timing(self, report):
-        pass
-
-    def event(self, t_s, name, detail=""):
-        pass
-
-    def counters(self):
-        return {}
-
-
 def test_a_live_hil_recording_has_every_frame_and_a_continuous_pose(tmp_path):
     cfg = load_config()
     rom = load_rom(None, cfg)
@@ -168,7 +139,8 @@ def test_a_live_hil_recording_has_every_frame_and_a_continuous_pose(tmp_path):
     path = tmp_path / "hil.rrd"
     view = LiveView(ViewOptions(rrd=str(path)), Scene.from_config(cfg), 1e-3)
     try:
-        res = run_hil(cfg, hil, _LawLink(), rom, HilOptions(lockstep=True, quiet=True), say=lambda m: None, view=view)
+        res = run_hil(cfg, hil, BuiltinLink(hil), rom, HilOptions(lockstep=True, quiet=True), say=lambda m: None,
+                      view=view)
     finally:
         view.close()
     assert res["outcome"] == "stopped", res

@@ -1,5 +1,6 @@
 """What every link shares: the inbox that takes controls from a link's receive buffer, checks them
-in the loop's thread and counts what it rejects."""
+in the loop's thread and counts what it rejects; and the base of the controllers that run in the
+loop's own process (InProcessLink)."""
 
 from __future__ import annotations
 
@@ -98,3 +99,22 @@ class ControlInbox:
     def counters(self) -> dict:
         return {"accepted": self.accepted, "late": self.late, "rejected": dict(self.rejected),
                 "first_error": self.first_error}
+
+
+class InProcessLink:
+    """A controller in the loop's process (the built-in law, the pilot): its commands `cmd` are
+    ready as soon as `send` has run, and there is no peer to tell about timing or events."""
+    sensor_phase = 0
+    cmd: np.ndarray
+
+    def receive(self, k, lockstep, timeout_s):
+        return self.cmd, time.monotonic_ns()
+
+    def timing(self, report) -> None:
+        pass
+
+    def event(self, t_s, name, detail="") -> None:
+        pass
+
+    def close(self) -> None:
+        pass

@@ -6,20 +6,19 @@ timing, event, counters, close); `debriefs` holds one debrief per pass once clos
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 
 from ..control.reference_law import new_law_state
+from ..links.base import InProcessLink
 from ..runtime.plant import AIRBORNE
 from .debrief import Debrief, debrief_text
 from .inputs import open_input
 from .modes import MODES, PilotParams, new_pilot_state, pilot_step
 
 
-class PilotLink:
+class PilotLink(InProcessLink):
     name = "pilot"
-    sensor_phase = 0
 
     def __init__(self, settings: dict, throttle_hi: float, source=None, say=print, view=None):
         ps = settings["pilot"]
@@ -63,15 +62,6 @@ class PilotLink:
             pilot_step(self.law, self.law_st, self.params, self.pst, plant.obs, self.source.stick,
                        self.link_div * plant.dt, self.cmd)
         self.debrief.frame(plant)
-
-    def receive(self, k, lockstep, timeout_s):
-        return self.cmd, time.monotonic_ns()
-
-    def timing(self, report) -> None:
-        pass
-
-    def event(self, t_s, name, detail="") -> None:
-        pass
 
     def counters(self) -> dict:
         return {"pilot_input": dict(self.source.counters), "mode": MODES[self.params.mode]}

@@ -12,7 +12,7 @@ from ..config import Config, ConfigError
 from .loop import HilOptions, run_hil
 from .scheduler import empty_loop
 
-LINKS = ("zenoh", "px4", "ardupilot", "pilot")
+LINKS = ("zenoh", "px4", "ardupilot", "pilot", "builtin")
 EMPTY_LOOP_S = 10.0
 
 
@@ -29,6 +29,10 @@ def open_link(kind: str, cfg: Config, settings: dict, base_dir: Path | None = No
         from ..pilot.link import PilotLink
 
         return PilotLink(settings, float(hi[4]), say=say, view=view)
+    if kind == "builtin":
+        from ..links.builtin_link import BuiltinLink
+
+        return BuiltinLink(settings)
     if kind == "zenoh":
         from ..links.zenoh_link import ZenohLink
 
@@ -87,37 +91,42 @@ def _reference_fc(link: str, settings_path: str | None) -> "subprocess.Popen":
 
 def bench_view(cfg: Config, settings: dict, seconds: float, rrd_dir: Path, repeats: int = 2, rom_path: str | None = None,
                settings_path: str | None = None, say=print) -> dict:
-    """The loop at its rate for `seconds` of simulation with the ROM backend, the Zenoh link and the
-    external reference controller, without and with the live view recording to an .rrd file
-    (every frame's scalars, the 3D scene at its rate), alternated `repeats` times: the loop's
-    per-frame compute with the view over without (the median over the repeats of each run's mean and
-    median), and the staging call's own cost, timed alone."""
+    """The loop's per-frame compute without and with the live view recording to an .rrd file (every
+    frame's scalars, the 3D scene at its rate), alternated `repeats` times, at 1 kHz for `seconds` of
+    simulation with the ROM backend, in two setups: against the external reference controller over
+    Zenoh, and with the built-in law in the loop's process (no other process or link: the steadier
+    figure). Each overhead: the median over the repeats of the
+    runs' mean (and median) compute, with over without. Also the staging call's own cost, timed alone."""
     from ..view.recording import ViewOptions
 
-    runs = {"without": [], "with": []}
+    setups = {"external": ("zenoh", HilOptions(duration_s=seconds, quiet=True, repeat=True)),
+              "builtin": ("builtin", HilOptions(duration_s=seconds, quiet=True, repeat=True))}
+    runs = {name: {"without": [], "with": []} for name in setups}
     for r in range(repeats):
-        for mode in ("without", "with"):
-            fc = _reference_fc("zenoh", settings_path)
-            view = ViewOptions(rrd=str(rrd_dir / f"bench_view_{r}.rrd")) if mode == "with" else None
-            try:
-                opts = HilOptions(duration_s=seconds, quiet=True, repeat=True)
-                res = run_session(cfg, settings, "zenoh", "rom", rom_path, opts, say=say, view_opts=view)
-            finally:
-                fc.terminate()
-                fc.wait(10)
-            t = res["timing"]
-            runs[mode].append({k: t[k] for k in ("frames", "compute_us_mean", "compute_us_p50", "compute_us_p99",
-                                                  "overruns")})
-            if view is not None:
-                runs[mode][-1]["rrd_bytes"] = Path(view.rrd).stat().st_size
-            say(f"bench view: {mode} the view, run {r + 1}/{repeats}: compute mean {t['compute_us_mean']:.1f} us, "
-                f"p50 {t['compute_us_p50']:.1f} us")
-    med = lambda mode, k: statistics.median(x[k] for x in runs[mode])  # noqa: E731
-    return {"benchmark": "view", "seconds": seconds, "repeats": repeats, "runs": runs,
-            "compute_us_mean_without": med("without", "compute_us_mean"), "compute_us_mean_with": med("with", "compute_us_mean"),
-            "overhead_mean": med("with", "compute_us_mean") / med("without", "compute_us_mean") - 1.0,
-            "overhead_p50": med("with", "compute_us_p50") / med("without", "compute_us_p50") - 1.0,
-            "stage_us": _stage_cost_us(cfg, rrd_dir)}
+        for name, (link, opts) in setups.items():
+            for mode in ("without", "with"):
+                view = ViewOptions(rrd=str(rrd_dir / f"bench_view_{name}_{r}.rrd")) if mode == "with" else None
+                fc = _reference_fc("zenoh", settings_path) if link == "zenoh" else None
+                try:
+                    res = run_session(cfg, settings, link, "rom", rom_path, opts, say=say, view_opts=view)
+                finally:
+                    if fc is not None:
+                        fc.terminate()
+                        fc.wait(10)
+                t = res["timing"]
+                runs[name][mode].append({k: t[k] for k in ("frames", "compute_us_mean", "compute_us_p50", "compute_us_p99",
+                                                            "overruns")})
+                say(f"bench view: {name} controller, {mode} the view, run {r + 1}/{repeats}: compute mean "
+                    f"{t['compute_us_mean']:.1f} us, p50 {t['compute_us_p50']:.1f} us")
+    out = {"benchmark": "view", "seconds": seconds, "repeats": repeats, "runs": runs}
+    for name, rr in runs.items():
+        med = lambda mode, k: statistics.median(x[k] for x in rr[mode])  # noqa: E731
+        out[name] = {"compute_us_mean_without": med("without", "compute_us_mean"),
+                     "compute_us_mean_with": med("with", "compute_us_mean"),
+                     "overhead_mean": med("with", "compute_us_mean") / med("without", "compute_us_mean") - 1.0,
+                     "overhead_p50": med("with", "compute_us_p50") / med("without", "compute_us_p50") - 1.0}
+    out["stage_us"] = _stage_cost_us(cfg, rrd_dir)
+    return out
 
 
 def _stage_cost_us(cfg: Config, rrd_dir: Path, frames: int = 20000) -> dict:

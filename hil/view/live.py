@@ -5,8 +5,9 @@ loop's core or its interpreter lock.
 
 Each staged row: the frame's time, the aircraft's pose in the landing-area frame (z down), the
 phase, the plant's TRUTH, the commands, the ground ROMs' diagnostics (zero while airborne) and the
-previous frame's compute and lateness [us]. A logger that falls more than the ring behind drops
-the oldest rows and says so in the event log."""
+previous frame's compute and lateness [us] (a block that does not apply to the phase is left as
+it was: the logger reads the observation only airborne, the diagnostics only in the trap). A
+logger that falls more than the ring behind drops the oldest rows and says so in the event log."""
 
 from __future__ import annotations
 
@@ -33,7 +34,8 @@ from .recording import Recording, ViewOptions
 from .scene import Scene
 from .tracks import DEG, GEARS, Tracks, cue_series
 
-FLUSH_S = 0.1           # the logger sends what is new this often
+FLUSH_S = 0.25          # the logger sends what is new this often, or when a quarter of the ring is new
+POLL_S = 0.02           # (which it looks at this often: lockstep runs many times faster than real time)
 LOGGER_NICE = 10
 RING_S = 8.0            # the ring holds this much simulated time at the physics rate
 C_T, C_POS, C_QUAT, C_PHASE, C_TRUTH = 0, 1, 4, 8, 9
@@ -46,10 +48,8 @@ _Q = TRUTH["qw"]
 
 
 @njit(cache=True, inline="always")
-def _put(ring, count, truth, cmd, timing, obs, phase):
+def _put(ring, count, truth, cmd, timing, phase):
     row = ring[count[0] % ring.shape[0]]
-    for j in range(obs.shape[0]):
-        row[C_OBS + j] = obs[j]
     row[C_T] = truth[0]
     row[C_PHASE] = phase
     for j in range(truth.shape[0]):
@@ -73,7 +73,9 @@ def stage_airborne(h):
     h.model: (ring, count, truth, cmd, timing, obs, ship_pos, ship_dcm (ship -> NED), ramp (ship
     frame), angled [rad], three 3x3 scratch matrices); h.state: unused."""
     ring, count, truth, cmd, timing, obs, ship_pos, ship_dcm, ramp, angled, r_bn, r_sl, r_bl = h.model
-    row = _put(ring, count, truth, cmd, timing, obs, 0.0)
+    row = _put(ring, count, truth, cmd, timing, 0.0)
+    for j in range(obs.shape[0]):
+        row[C_OBS + j] = obs[j]
     ca, sa = math.cos(angled), math.sin(angled)
     # landing-area frame <- ship frame: Rz(angled)^T, after the ramp offset
     r_sl[0, 0], r_sl[0, 1], r_sl[1, 0], r_sl[1, 1], r_sl[2, 2] = ca, sa, -sa, ca, 1.0
@@ -91,17 +93,16 @@ def stage_airborne(h):
         a0, a1 = r_bl[0, j], r_bl[1, j]
         r_bl[0, j], r_bl[1, j] = ca * a0 + sa * a1, -sa * a0 + ca * a1
     dcm_to_quat(r_bl, row[C_QUAT:C_QUAT + 4])
-    for j in range(C_DIAG, C_TIMING):
-        row[j] = 0.0
     count[0] += 1
 
 
 @njit(cache=True)
 def stage_trap(h):
-    """Stage a trap frame. h.model: (ring, count, truth, cmd, timing, obs, x13 (the trap's airframe
-    state in the landing-area frame), diag (the ground ROMs' diagnostics)); h.state: unused."""
+    """Stage a trap frame. h.model: (ring, count, truth, cmd, timing, obs (unused: it stops at the
+    threshold), x13 (the trap's airframe state in the landing-area frame), diag (the ground ROMs'
+    diagnostics)); h.state: unused."""
     ring, count, truth, cmd, timing, obs, x13, diag = h.model
-    row = _put(ring, count, truth, cmd, timing, obs, 1.0)
+    row = _put(ring, count, truth, cmd, timing, 1.0)
     for i in range(3):
         row[C_POS + i] = x13[i]
     for i in range(4):
@@ -164,10 +165,13 @@ def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptio
         count = np.ndarray((1,), dtype=np.int64, buffer=count_shm.buf)
         rec = Recording(opts, scene, grpc_url, name="hil")
         ready.set()
-        done, dropped = 0, 0
+        done, dropped, sent_at = 0, 0, time.monotonic()
         while True:
-            stopping = stop.wait(FLUSH_S)
+            stopping = stop.wait(POLL_S)
             n = int(count[0])
+            if not stopping and n - done < capacity // 4 and time.monotonic() - sent_at < FLUSH_S:
+                continue
+            sent_at = time.monotonic()
             if n - done > capacity - 64:  # lapped: the oldest rows are being overwritten
                 dropped += n - (capacity - 64) - done
                 rec.event(float(ring[(n - 1) % capacity, C_T]), f"view: {dropped} frames dropped (logger behind)",
