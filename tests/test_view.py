@@ -160,6 +160,7 @@ def test_a_live_hil_recording_has_every_frame_and_a_continuous_pose(tmp_path):
     assert math.degrees(turn) < 0.5
     texts = [x[0] for x in _column(rec, "/events", "TextLog:text")[1]]
     assert "glide path captured" in texts and any(x.startswith("engaged wire") for x in texts)
+    assert {"touchdown nose gear", "touchdown main left gear", "touchdown main right gear"} <= set(texts)
 
 
 def test_staging_a_frame_allocates_nothing(tmp_path):

@@ -38,7 +38,8 @@ class HilOptions:
 
 
 RESEND_S = 0.1  # waiting for an answer, the frame is sent again this often
-WARN_EVENTS = ("controls stale", "lockstep lost", "no controller", "overrun", "diverged", "bolter", "time limit")
+WARN_EVENTS = ("controls stale", "lockstep lost", "no controller", "overrun", "diverged", "bolter", "time limit",
+               "envelope")
 
 
 class _Stop:

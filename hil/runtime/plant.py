@@ -217,6 +217,8 @@ class HilPlant:
         self.thrust = np.array([self.setup.thrust_N])
         self.k = 0
         self._engaged_said = False
+        self._on_deck = [False, False, False]   # nose, main left, main right: touchdown said
+        self._outside_said = np.zeros(4, dtype=bool)
         self.peaks = np.zeros(4)  # hook load, nose, main left, main right tire [N]
         self.diag_cols = np.array([DIAG["hook_load_N"], DIAG["nose_tire_N"], DIAG["main_left_tire_N"],
                                    DIAG["main_right_tire_N"]], dtype=np.int64)
@@ -235,6 +237,13 @@ class HilPlant:
         was_engaged = not math.isnan(self.sc.events[0])
         self.k += 1
         np.maximum(self.peaks, self.truth[_LOADS:_LOADS + 4], out=self.peaks)
+        if not all(self._on_deck):
+            for i, gear in enumerate(("nose", "main left", "main right")):
+                if not self._on_deck[i] and self.truth[_LOADS + 1 + i] > 0.0:
+                    self._on_deck[i] = True
+                    self.events.append(PlantEvent(self.t_s, f"touchdown {gear} gear"))
+        if su.ground.outside.any() and not self._outside_said.all():
+            self._envelope_events()
         if was_engaged and not self._engaged_said:
             self._engaged_said = True
             self.events.append(PlantEvent(self.t0 + self.sc.events[0], "engaged",
@@ -247,6 +256,16 @@ class HilPlant:
             self._end("diverged")
         elif self.k >= self.k_max:
             self._end("time limit")
+
+    def _envelope_events(self) -> None:
+        """An event the first time each ground ROM leaves the range seen in training."""
+        from rom.features import COMPONENTS
+
+        out = self.setup.ground.outside
+        for c, name in enumerate(COMPONENTS):
+            if out[c] > 0 and not self._outside_said[c]:
+                self._outside_said[c] = True
+                self.events.append(PlantEvent(self.t_s, "envelope", f"{name} ROM outside its training range"))
 
     def summary(self) -> dict:
         """Outcome and, after a trap, the engagement and the peak loads seen."""
