@@ -129,6 +129,11 @@ def test_the_approach_cues_show_the_controller_on_the_glide_path_and_the_wire_it
     assert np.median(np.abs(glide[on_path])) < 0.3 and np.median(np.abs(aoa[on_path])) < 1.0
     assert np.median(np.abs(lineup[on_path])) < 1.0
     assert wire[-1, 0] == s["wire"]  # at the threshold the path points at the wire the hook then caught
+    # The lens in the 3D scene: the ball's height on it follows the deviation (1.5 m a degree).
+    tb, v = _column(rec, "/world/cues/meatball", "Points3D:positions")
+    ball_z = np.array([p[0][2] for p in v])
+    dev = np.interp(tb, t, glide[:, 0])
+    assert np.allclose(ball_z - ball_z.mean(), 1.5 * (np.clip(dev, -2, 2) - np.clip(dev, -2, 2).mean()), atol=1e-6)
 
 
 def test_a_live_hil_recording_has_every_frame_and_a_continuous_pose(tmp_path):

@@ -29,6 +29,10 @@ TRAIL_S = 5.0      # the flight-path trail: the last this many seconds
 TRAIL_HZ = 10.0    # how often the trail is redrawn
 TRAIL_POINT_S = 0.05
 LOCALHOST = "127.0.0.1"
+LENS_OFFSET_M, LENS_HEIGHT_M = 8.0, 3.0   # the lens: this far outboard of the landing area's port edge, this high
+METER_PER_DEG = 1.5                       # the meatball's travel on the lens per degree off the glide slope
+RED_LOW_DEG = 0.75                        # a ball this far low shows red
+AOA_ON_SPEED_DEG = 0.5                    # the AoA indexer's on-speed band, +-
 
 
 class ViewError(ConfigError):
@@ -199,6 +203,28 @@ class Recording:
         self.rec.send_columns("world/aircraft/tires", indexes=idx, columns=rr.Points3D.columns(
             positions=to_view(axle.reshape(3 * m, 3))).partition(np.full(m, 3, dtype=np.int64)))
         self._send_wires(tr, i)
+        if "glide_slope_deviation_deg" in tr.series:
+            self._send_cues(tr, i)
+
+    def _send_cues(self, tr: Tracks, i: np.ndarray) -> None:
+        """The optical landing system on the deck's port edge at the aim point: the meatball above or
+        below its datum bar by the glide-slope deviation (METER_PER_DEG), amber, red when low by more
+        than RED_LOW_DEG; beside it the AoA indexer: green on speed, amber slow, red fast."""
+        rr, sc, m = self.rr, self.scene, len(i)
+        idx = [rr.TimeColumn(TIMELINE, duration=tr.t_s[i])]
+        dev = tr.series["glide_slope_deviation_deg"][i, 0]
+        lens = np.array([sc.aim_x_m, -(0.5 * sc.landing_width_m + LENS_OFFSET_M), -LENS_HEIGHT_M])
+        ball = np.tile(lens, (m, 1))
+        ball[:, 2] -= np.clip(dev, -2.0, 2.0) * METER_PER_DEG
+        colours = np.where((dev < -RED_LOW_DEG)[:, None], [[255, 40, 40]], [[255, 170, 0]]).astype(np.uint8)
+        self.rec.send_columns("world/cues/meatball", indexes=idx, columns=rr.Points3D.columns(
+            positions=to_view(ball), colors=colours).partition(np.ones(m, dtype=np.int64)))
+        aoa = tr.series["aoa_indexer_deg"][i, 0]
+        lamp = np.where((aoa > AOA_ON_SPEED_DEG)[:, None], [[255, 170, 0]],
+                        np.where((aoa < -AOA_ON_SPEED_DEG)[:, None], [[255, 40, 40]], [[40, 220, 60]])).astype(np.uint8)
+        self.rec.send_columns("world/cues/aoa_indexer", indexes=idx, columns=rr.Points3D.columns(
+            positions=to_view(np.tile(lens + [0.0, 0.0, 2.0 * METER_PER_DEG + 1.0], (m, 1))), colors=lamp).partition(
+                np.ones(m, dtype=np.int64)))
 
     def _send_wires(self, tr: Tracks, i: np.ndarray) -> None:
         """Each wire straight across the deck from the recording's start; the engaged one pulled out

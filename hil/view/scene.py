@@ -139,6 +139,8 @@ def log_static_scene(rec, scene: Scene) -> None:
                                                 radii=0.6), static=True)
     rec.log("world/glide_path", rr.LineStrips3D([to_view(glide_path(scene))], colors=[[60, 220, 90]],
                                                 radii=0.08), static=True)
+    for cue in ("meatball", "aoa_indexer"):
+        rec.log(f"world/cues/{cue}", rr.Points3D.from_fields(radii=0.6), static=True)
     rec.log("world/aircraft/outline", rr.LineStrips3D([to_view(s) for s in scene.aircraft_outline_b()],
                                                       colors=[[90, 160, 255]], radii=0.06), static=True)
 
