@@ -195,8 +195,12 @@ def _fly_trap(args, cfg: Config) -> int:
         from .roms import load_rom
 
         rom = load_rom(args.rom, cfg)
+    view = _view_options(args)
+    # The full-order cables are drawn from the model's nodes: snapshots at the 3D scene's rate.
+    snap = 1.0 / view.pose_hz if view.enabled and rom is None else None
     s, approach, trap, handover = run_arrest(cfg, args.scenario, args.coupling == "partitioned",
-                                             progress=None if args.json else _trap_progress, rom=rom)
+                                             progress=None if args.json else _trap_progress, rom=rom,
+                                             snapshot_interval_s=snap)
     if not args.json:
         print(file=sys.stderr)
     plots = _plots_dir(args.plots)

@@ -201,3 +201,32 @@ def test_bad_view_options_are_refused_with_what_is_wrong(opts, words):
 def test_a_recording_of_several_approaches_is_refused(capsys):
     assert main(["fly", "--seeds", "2", "--rrd", "x.rrd"]) == 2
     assert "leave out --seeds" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_the_full_order_cables_are_drawn_from_the_models_nodes(tmp_path):
+    """fly --backend fullorder: the pendant spans its sheaves at the start, and while engaged the
+    drawn cable passes through the hook's throat (the full-order throat of the trap log)."""
+    import contextlib
+    import io
+
+    path = tmp_path / "fo.rrd"
+    with contextlib.redirect_stdout(io.StringIO()):
+        assert main(["fly", "--scenario", "arrest", "--backend", "fullorder", "--rrd", str(path), "--json"]) == 0
+    rec = _read(str(path))
+    t, strips = _column(rec, "/world/arresting_gear/cables", "LineStrips3D:strips")
+    cfg = load_config()
+    x_wire = cfg.carrier["wires"]["distance_from_ramp_m"][0]
+    half = 0.5 * cfg.arresting_gear["pendant"]["sheave_span_m"]
+    first = np.array([p for s in strips[0] for p in s])
+    on_deck = first[first[:, 2] > -0.5]
+    assert on_deck[:, 1].min() == pytest.approx(-half, abs=0.6) and on_deck[:, 1].max() == pytest.approx(half, abs=0.6)
+    assert np.allclose(on_deck[:, 0], x_wire, atol=0.6)
+    # While engaged, the hook's point (the pose and the hook's angle) lies on the drawn cable.
+    tp, pos = _poses(rec)
+    tw, wires = _column(rec, "/world/deck/wires/1", "LineStrips3D:strips")
+    k = len(t) // 2
+    j = int(np.argmin(np.abs(tw - t[k])))
+    tip = np.array(wires[j][0][1])  # the engaged wire's strip: port sheave, hook point, starboard sheave
+    pts = np.array([p for s in strips[k] for p in s])
+    assert np.min(np.linalg.norm(pts - tip, axis=1)) < 0.6

@@ -133,16 +133,18 @@ class FlightModelLoads:
         return self.body_state()
 
 
-def run_trap(cfg: Config, handover: Handover, partitioned: bool = False, progress=None) -> ArrestResult:
-    """The full-order trap from the handover until the aircraft stops (or the time limit)."""
+def run_trap(cfg: Config, handover: Handover, partitioned: bool = False, progress=None,
+             snapshot_interval_s: float | None = None) -> ArrestResult:
+    """The full-order trap from the handover until the aircraft stops (or the time limit);
+    snapshot_interval_s: keep full-state snapshots at this interval (ArrestResult.snapshots)."""
     af = build_airframe(cfg)
     flight = FlightModelLoads(af, handover, cfg.scenario["arrest"]["throttle"])
     setup = arrest_setup(cfg)
     length = cfg.carrier["deck"]["landing_area_length_m"]
     try:
-        run = (ArrestRun(setup, handover.pose, airframe=flight.step, progress=progress, landing_length_m=length)
-               if partitioned else
-               ArrestRun(setup, handover.pose, loads=flight, progress=progress, landing_length_m=length))
+        common = dict(progress=progress, landing_length_m=length, snapshot_interval_s=snapshot_interval_s)
+        run = (ArrestRun(setup, handover.pose, airframe=flight.step, **common) if partitioned else
+               ArrestRun(setup, handover.pose, loads=flight, **common))
     except ValueError as exc:  # geometry or parameters the builders reject
         raise ConfigError(f"full-order model: {exc}") from None
     if partitioned:

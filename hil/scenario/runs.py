@@ -112,10 +112,12 @@ def trap_summary(trap: dict, t0: float) -> dict:
     return out
 
 
-def run_arrest(cfg: Config, scenario: str = "default", partitioned: bool = False, progress=None, rom=None):
+def run_arrest(cfg: Config, scenario: str = "default", partitioned: bool = False, progress=None, rom=None,
+               snapshot_interval_s: float | None = None):
     """The trap with the full-order backend, or with the ROM backend rom (hil.roms.LoadedRom): after
     the approach (scenario "default") or from the threshold with scenario [arrest]'s engaging
-    conditions ("arrest"). Returns (summary, approach RunResult or None, ArrestResult, handover)."""
+    conditions ("arrest"). Returns (summary, approach RunResult or None, ArrestResult, handover).
+    snapshot_interval_s: the full-order trap keeps full-state snapshots at this interval."""
     from .arrest import handover_at_threshold, handover_from_approach, run_trap
     from .rom_trap import run_trap_rom
 
@@ -128,7 +130,8 @@ def run_arrest(cfg: Config, scenario: str = "default", partitioned: bool = False
             return dict(approach.summary, engaged=False), approach, None, None
         handover = handover_from_approach(cfg, approach.sim)
     if rom is None:
-        trap = run_trap(cfg, handover, partitioned=partitioned, progress=progress)
+        trap = run_trap(cfg, handover, partitioned=partitioned, progress=progress,
+                        snapshot_interval_s=snapshot_interval_s)
     else:
         from ..training import conditions_outside, handover_conditions
 

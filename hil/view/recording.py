@@ -161,6 +161,8 @@ class Recording:
         for group, names in PLOT_GROUPS.items():
             self.rec.log(f"plots/{group}", rr.SeriesLines(names=list(names)), static=True)
         self.rec.log("world/aircraft/tires", rr.Points3D.from_fields(radii=0.35, colors=[[40, 40, 40]]), static=True)
+        self.rec.log("world/arresting_gear/cables", rr.LineStrips3D.from_fields(radii=0.05, colors=[[230, 140, 40]]),
+                     static=True)
         self._clock = {}            # period -> the last grid slot sent (the 3D rates run across batches)
         self._trail = np.zeros((0, 4))  # (t, cg) of the trail's points so far, the last TRAIL_S of them
         self._wires_drawn = False
@@ -247,6 +249,16 @@ class Recording:
                                   columns=rr.LineStrips3D.columns(strips=to_view(strips)).partition(
                                       np.ones(len(caught), dtype=np.int64)))
         self._wires_drawn = True
+
+    def send_cables(self, t_s: np.ndarray, segments: list[np.ndarray]) -> None:
+        """The full-order cables as line strips (one per bar) at the snapshots' times."""
+        if not segments:
+            return
+        rr = self.rr
+        strips = to_view(np.concatenate(segments))
+        self.rec.send_columns("world/arresting_gear/cables", indexes=[rr.TimeColumn(TIMELINE, duration=t_s)],
+                              columns=rr.LineStrips3D.columns(strips=strips).partition(
+                                  np.array([len(s) for s in segments], dtype=np.int64)))
 
     def _send_trail(self, tr: Tracks) -> None:
         """The flight path over the last TRAIL_S, redrawn at TRAIL_HZ."""

@@ -11,7 +11,7 @@ import numpy as np
 from fullorder.arrest import COL
 
 from .recording import Recording
-from .tracks import GEARS, approach_tracks, trap_tracks
+from .tracks import GEARS, approach_tracks, cable_segments, trap_tracks
 
 
 def _touchdowns(log: np.ndarray, t0_s: float) -> list[tuple[float, str, str]]:
@@ -59,5 +59,6 @@ def record_fly(rec: Recording, summary: dict, approach, trap, handover) -> None:
         rec.send_tracks(approach_tracks(approach.log, rec.scene))
     if trap is not None:
         rec.send_tracks(trap_tracks(trap.log, handover.t_s, rec.scene, handover.wind, handover.surfaces))
+        rec.send_cables(*cable_segments(trap.snapshots, handover.t_s))
     for t, text, level in fly_events(summary, approach, trap, handover):
         rec.event(t, text, level)

@@ -44,6 +44,29 @@ def _decel_g(t: np.ndarray, forward_mps: np.ndarray) -> np.ndarray:
     return -np.gradient(forward_mps, t) / GRAVITY_MPS2
 
 
+def cable_segments(snapshots: list, t0_s: float) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The full-order arresting gear's cables from the trap's snapshots: every bar among the wire's
+    nodes (the pendant, and the purchase cables on their unfolded line below the deck) and each
+    pendant end's run to its deck sheave. Times [s, scenario clock] and, per snapshot, (n, 2, 3)
+    segments in the landing-area frame."""
+    times, segments = [], []
+    for seg in snapshots:
+        if "wire" not in seg.node_ranges:
+            continue
+        a, m = seg.arrays, seg.model
+        first, stop = seg.node_ranges["wire"]
+        inside = lambda nodes: (nodes >= first) & (nodes < stop)  # noqa: E731
+        bars = m.bars.nodes[inside(m.bars.nodes).all(axis=1)]
+        over = inside(m.sheave_cables.nodes[:, 0])
+        ends, sheaves = m.sheave_cables.nodes[over, 0], m.sheave_cables.sheave[over]
+        dof = a["dof"][:, :3]
+        for t, u in zip(a["t_s"], a["u"]):
+            x = a["x0"] + np.where(dof >= 0, u[np.maximum(dof, 0)], 0.0)
+            times.append(t + t0_s)
+            segments.append(np.concatenate([x[bars], np.stack([x[ends], sheaves], axis=1)]))
+    return np.array(times), segments
+
+
 def cue_series(scene: Scene, hook_x_m, lateral_m, hook_height_m, aim_height_m, range_m, closure_mps, sink_mps,
                alpha_rad) -> dict:
     """The pilot's cues on the approach: the optical landing system's meatball (the hook's angle above
