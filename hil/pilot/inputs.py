@@ -42,16 +42,24 @@ class PygameInput(_Stick):
 
     def __init__(self, kind: str, settings: dict, say=print):
         super().__init__()
+        headless = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+        if kind == "gamepad" and headless:
+            os.environ.setdefault("SDL_VIDEODRIVER", "dummy")  # a gamepad needs SDL's events, not a window
         import pygame
 
         self.pg, self.kind, self.s = pygame, kind, settings
-        pygame.display.init()
-        pygame.joystick.init()
+        try:
+            pygame.display.init()
+            pygame.joystick.init()
+            if kind == "keyboard":
+                pygame.display.set_mode((420, 60))
+        except pygame.error as exc:
+            raise ConfigError(f"--pilot-input {kind}: SDL cannot start ({exc}); the keyboard needs a window "
+                              "on a display; use --pilot-input gamepad or mavlink without one") from None
         self.keys: set[int] = set()
         self.sticks = {}
         self.stick[STICK_THROTTLE] = 0.0
         if kind == "keyboard":
-            pygame.display.set_mode((420, 60))
             pygame.display.set_caption("tailhook pilot: arrows pitch/roll, Z X rudder, W S throttle, space wave-off")
         else:
             for i in range(pygame.joystick.get_count()):
