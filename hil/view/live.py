@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 from scipy.spatial.transform import Rotation
 
-from fullorder.arrest import GRAVITY_MPS2
+from fullorder.arrest import GEAR_NAMES, GRAVITY_MPS2
 from rom.handle import new_handle
 from rom.runtime import DIAG, DIAGNOSTICS
 
@@ -32,7 +32,7 @@ from ..frames import dcm_to_quat, quat_to_dcm
 from ..runtime.plant import N_TRUTH, TRAP, TRUTH
 from .recording import Recording, ViewOptions
 from .scene import Scene
-from .tracks import DEG, GEARS, Tracks, cue_series
+from .tracks import DEG, Tracks, cue_series
 
 FLUSH_S = 0.25          # the logger sends what is new this often, or when a quarter of the ring is new
 POLL_S = 0.02           # (which it looks at this often: lockstep runs many times faster than real time)
@@ -139,14 +139,14 @@ def rows_to_tracks(rows: np.ndarray, scene: Scene) -> Tracks:
                                  ob(OBS_AIM_HEIGHT), ob(OBS_RANGE), -ob(OBS_RANGE_RATE), -ob(OBS_CLIMB_RATE),
                                  ob(OBS_ALPHA)))
     else:
-        stroke = np.column_stack([dg(f"{g}_stroke_m") for g in GEARS])
+        stroke = np.column_stack([dg(f"{g}_stroke_m") for g in GEAR_NAMES])
         theta = dg("hook_pitch_rad")
         kN = lambda *keys: np.column_stack([dg(k) for k in keys]) / 1e3  # noqa: E731
         series.update({
             "hook_load_kN": tv("hook_load_N")[:, None] / 1e3,
             "cable_tension_kN": kN("cable_left_N", "cable_right_N", "purchase_left_N", "purchase_right_N"),
-            "gear_vertical_kN": kN(*(f"{g}_tire_N" for g in GEARS)),
-            "gear_lateral_kN": kN(*(f"{g}_tire_lat_N" for g in GEARS)),
+            "gear_vertical_kN": kN(*(f"{g}_tire_N" for g in GEAR_NAMES)),
+            "gear_lateral_kN": kN(*(f"{g}_tire_lat_N" for g in GEAR_NAMES)),
             "strut_stroke_m": stroke,
         })
     wire = np.where(tv("engaged") > 0.5, np.rint(tv("wire")), 0).astype(np.int64)

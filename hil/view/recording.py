@@ -192,9 +192,7 @@ class Recording:
         idx = [rr.TimeColumn(TIMELINE, duration=tr.t_s[i])]
         self.rec.send_columns("world/aircraft", indexes=idx, columns=rr.Transform3D.columns(
             translation=to_view(tr.cg_m[i]), quaternion=quat_to_view_xyzw(tr.quat_wxyz[i])))
-        th = tr.hook_theta_rad[i]
-        tip = sc.hook_pivot_b_m + sc.hook_length_m * np.column_stack([-np.cos(th), np.zeros(m), np.sin(th)])
-        hook = np.stack([np.broadcast_to(sc.hook_pivot_b_m, (m, 3)), tip], axis=1)
+        hook = np.stack([np.broadcast_to(sc.hook_pivot_b_m, (m, 3)), sc.hook_tip_b(tr.hook_theta_rad[i])], axis=1)
         self.rec.send_columns("world/aircraft/hook", indexes=idx, columns=rr.LineStrips3D.columns(
             strips=to_view(hook)).partition(np.ones(m, dtype=np.int64)))
         axle = sc.gear_b_m[None, :, :] - np.stack([np.zeros((m, 3)), np.zeros((m, 3)), tr.stroke_m[i]], axis=2)
@@ -232,7 +230,7 @@ class Recording:
         """Each wire straight across the deck from the recording's start; the engaged one pulled out
         from its sheaves to the hook's point while engaged."""
         rr, sc = self.rr, self.scene
-        tip_all = tr.hook_tip_m(sc)[i] if np.any(tr.wire[i]) else None
+        tip_all = tr.hook_tip_m(sc, i) if np.any(tr.wire[i]) else None
         for w in range(len(sc.wires_x_m)):
             caught = i[tr.wire[i] == w + 1]
             if not self._wires_drawn:

@@ -8,15 +8,15 @@ import math
 
 import numpy as np
 
-from fullorder.arrest import COL
+from fullorder.arrest import COL, GEAR_NAMES
 
 from .recording import Recording
-from .tracks import GEARS, approach_tracks, cable_segments, trap_tracks
+from .tracks import approach_tracks, cable_segments, trap_tracks
 
 
 def _touchdowns(log: np.ndarray, t0_s: float) -> list[tuple[float, str, str]]:
     out = []
-    for g in GEARS:
+    for g in GEAR_NAMES:
         on = np.flatnonzero(log[:, COL[f"{g}_tire_N"]] > 0.0)
         if on.size:
             out.append((float(log[on[0], COL["t_s"]] + t0_s), f"touchdown {g.replace('_', ' ')} gear", "INFO"))

@@ -80,6 +80,11 @@ class Scene:
             beam_tan=float(approach.model.beam_tan), alpha_on_speed_rad=float(approach.law.alpha_cmd),
         )
 
+    def hook_tip_b(self, theta_rad: np.ndarray) -> np.ndarray:
+        """(n, 3) the hook's point in the body frame (FRD) at angles theta_rad below the aft axis."""
+        th = np.asarray(theta_rad, dtype=float)
+        return self.hook_pivot_b_m + self.hook_length_m * np.column_stack([-np.cos(th), np.zeros(len(th)), np.sin(th)])
+
     def ship_to_landing(self, xy_ship: np.ndarray) -> np.ndarray:
         """Deck points (n, 2) in the ship frame -> (n, 3) landing-area frame, on the deck."""
         d = np.asarray(xy_ship, dtype=float) - self.ramp_ship_m

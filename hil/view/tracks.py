@@ -10,13 +10,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from fullorder.arrest import COL, GRAVITY_MPS2
+from fullorder.arrest import COL, GEAR_NAMES, GRAVITY_MPS2
 
 from ..scenario.simulation import LOG
 from .scene import Scene
 
 DEG = 180.0 / math.pi
-GEARS = ("nose", "main_left", "main_right")
 
 
 @dataclass
@@ -30,11 +29,10 @@ class Tracks:
     wire: np.ndarray             # (n,) engaged wire (1-based), 0 while none is
     series: dict = field(default_factory=dict)  # PLOT_GROUPS key -> (n, k) values
 
-    def hook_tip_m(self, scene: Scene) -> np.ndarray:
-        """(n, 3) the hook's point in the landing-area frame."""
-        d = np.column_stack([-np.cos(self.hook_theta_rad), np.zeros(len(self.t_s)), np.sin(self.hook_theta_rad)])
-        tip_b = scene.hook_pivot_b_m + scene.hook_length_m * d
-        return self.cg_m + Rotation.from_quat(self.quat_wxyz, scalar_first=True).apply(tip_b)
+    def hook_tip_m(self, scene: Scene, i: np.ndarray) -> np.ndarray:
+        """(len(i), 3) the hook's point in the landing-area frame at the samples i."""
+        tip_b = scene.hook_tip_b(self.hook_theta_rad[i])
+        return self.cg_m[i] + Rotation.from_quat(self.quat_wxyz[i], scalar_first=True).apply(tip_b)
 
 
 def _decel_g(t: np.ndarray, forward_mps: np.ndarray) -> np.ndarray:
@@ -134,10 +132,10 @@ def trap_tracks(log: np.ndarray, t0_s: float, scene: Scene, wind_m_s: np.ndarray
     series = {
         "hook_load_kN": kN("hook_load_N"),
         "cable_tension_kN": kN("cable_left_N", "cable_right_N", "purchase_left_N", "purchase_right_N"),
-        "gear_vertical_kN": kN(*(f"{g}_tire_N" for g in GEARS)),
-        "gear_lateral_kN": kN(*(f"{g}_tire_lat_N" for g in GEARS)),
-        "strut_stroke_m": np.column_stack([c(f"{g}_stroke_m") for g in GEARS]),
-        "buffer_hydraulic_kN": kN(*(f"{g}_oil_N" for g in GEARS)),
+        "gear_vertical_kN": kN(*(f"{g}_tire_N" for g in GEAR_NAMES)),
+        "gear_lateral_kN": kN(*(f"{g}_tire_lat_N" for g in GEAR_NAMES)),
+        "strut_stroke_m": np.column_stack([c(f"{g}_stroke_m") for g in GEAR_NAMES]),
+        "buffer_hydraulic_kN": kN(*(f"{g}_oil_N" for g in GEAR_NAMES)),
         "airspeed_mps": np.linalg.norm(v_air_b, axis=1)[:, None],
         "sink_rate_mps": c("vz_mps")[:, None],
         "angle_of_attack_deg": DEG * np.arctan2(v_air_b[:, 2], v_air_b[:, 0])[:, None],
@@ -148,5 +146,5 @@ def trap_tracks(log: np.ndarray, t0_s: float, scene: Scene, wind_m_s: np.ndarray
     # What a backend does not model stays zero in its log (the ROM's oil load): not drawn.
     series = {k: v for k, v in series.items() if np.any(v != 0.0)}
     wire = np.where(c("engaged") > 0.5, np.rint(c("wire")), 0).astype(np.int64)
-    return Tracks(t, cg, q, theta, np.column_stack([c(f"{g}_stroke_m") for g in GEARS]), wire, series)
+    return Tracks(t, cg, q, theta, np.column_stack([c(f"{g}_stroke_m") for g in GEAR_NAMES]), wire, series)
 
