@@ -14,12 +14,12 @@ import pytest
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
 from hil.config import load_config, load_hil_settings  # noqa: E402
-from hil.control.interface import (CMD_AILERON, CMD_ELEVATOR, CMD_THROTTLE, OBS_AIM_HEIGHT, OBS_AIM_HEIGHT_RATE,  # noqa: E402
-                                   OBS_CLIMB_RATE, OBS_P, OBS_Q, OBS_RANGE, OBS_RANGE_RATE)
+from hil.control.interface import (CMD_AILERON, CMD_ELEVATOR, CMD_FLAP, CMD_THROTTLE, OBS_AIM_HEIGHT, OBS_AIM_HEIGHT_RATE,  # noqa: E402
+                                   OBS_ALPHA, OBS_CLIMB_RATE, OBS_P, OBS_Q, OBS_RANGE, OBS_RANGE_RATE)
 from hil.control.reference_law import law_step  # noqa: E402
 from hil.pilot.inputs import ManualControlInput, PygameInput  # noqa: E402
 from hil.pilot.link import PilotLink  # noqa: E402
-from hil.pilot.modes import N_STICK, STICK_PITCH, STICK_ROLL, STICK_THROTTLE, STICK_YAW, glide_path_error_m  # noqa: E402
+from hil.pilot.modes import N_STICK, P_GAMMA, P_H_REF, pilot_step, STICK_PITCH, STICK_ROLL, STICK_THROTTLE, STICK_YAW, glide_path_error_m  # noqa: E402
 from hil.roms import load_rom  # noqa: E402
 from hil.runtime.loop import HilOptions, run_hil  # noqa: E402
 from hil.runtime.plant import ENDED, HilPlant  # noqa: E402
@@ -178,6 +178,8 @@ def test_direct_mode_stick_moves_the_surfaces_and_commands_the_rate(axis, obs_ra
 
 
 def test_dlc_mode_holds_the_glide_path_with_the_stick_released():
+    """Released on the glide path: the hook stays on the path the mode holds, the autothrottle keeps
+    the AoA on-speed."""
     cfg = _calm()
     plant = HilPlant(cfg)
     _fly(plant, None, 16.0, law=plant.sim.law)  # the built-in law to the glide path
@@ -185,12 +187,45 @@ def test_dlc_mode_holds_the_glide_path_with_the_stick_released():
     assert abs(glide_path_error_m(plant.obs, beam)) < 0.3
     src = _Scripted(lambda t: (np.zeros(N_STICK), False), [plant])
     link = PilotLink(_settings("dlc"), float(command_limits(cfg)[1][CMD_THROTTLE]), source=src, say=lambda m: None)
-    errors = []
+    errors, tracking, alpha = [], [], []
     for _ in range(30):  # 6 s, the stick released
         _fly(plant, link, 0.2)
         errors.append(glide_path_error_m(plant.obs, beam))
+        tracking.append(link.pst.path[P_H_REF] - plant.obs[OBS_AIM_HEIGHT])
+        alpha.append(plant.obs[OBS_ALPHA] - plant.sim.law.alpha_cmd)
     assert plant.obs[OBS_RANGE] > 50.0  # still on the approach
     assert max(abs(e) for e in errors) < 0.5, errors
+    assert max(abs(e) for e in tracking) < 0.15, tracking  # the hook on the path the mode holds
+    assert max(abs(a) for a in alpha) < math.radians(0.3), alpha  # the autothrottle holding the AoA on-speed
+    assert link.pst.path[P_GAMMA] == pytest.approx(math.atan(beam), abs=math.radians(0.2))
+
+
+def test_dlc_mode_autothrottle_answers_the_angle_of_attack_and_the_attitude_the_path():
+    """Magic Carpet's split: an AoA above on-speed (slow) adds throttle, below takes it off; a hook
+    below its path reference raises the nose, above lowers it; neither moves the other's effector."""
+    plant = HilPlant(_calm())
+    _fly(plant, None, 10.0, law=plant.sim.law)
+    link = PilotLink(_settings("dlc"), float(command_limits(plant.cfg)[1][CMD_THROTTLE]),
+                     source=_Scripted(lambda t: (np.zeros(N_STICK), False), [plant]), say=lambda m: None)
+
+    def commands(d_alpha_rad, d_height_m):
+        link._new_pass(plant)
+        obs, cmd = plant.obs.copy(), plant.trim_cmd.copy()
+        for _ in range(2):  # the first call starts the path reference where the hook is
+            pilot_step(link.law, link.law_st, link.params, link.pst, obs, np.zeros(N_STICK), plant.dt, cmd)
+            obs[OBS_ALPHA] += d_alpha_rad
+            obs[OBS_AIM_HEIGHT] += d_height_m
+            d_alpha_rad = d_height_m = 0.0
+        return cmd.copy()
+
+    base = commands(0.0, 0.0)
+    slow, fast = commands(math.radians(1.0), 0.0), commands(math.radians(-1.0), 0.0)
+    assert slow[CMD_THROTTLE] > base[CMD_THROTTLE] + 0.5 * math.radians(1.0) * 40.0 > fast[CMD_THROTTLE] + 0.5
+    assert slow[CMD_FLAP] == pytest.approx(base[CMD_FLAP], abs=1e-12)
+    low, high = commands(0.0, -1.0), commands(0.0, 1.0)
+    assert low[CMD_FLAP] > base[CMD_FLAP] > high[CMD_FLAP]       # DLC: more lift when low
+    assert low[CMD_ELEVATOR] < base[CMD_ELEVATOR] < high[CMD_ELEVATOR]  # trailing edge up (nose up) when low
+    assert low[CMD_THROTTLE] == pytest.approx(base[CMD_THROTTLE], abs=1e-12)
 
 
 def test_a_wave_off_climbs_away_at_full_throttle_and_is_debriefed():

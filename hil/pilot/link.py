@@ -25,8 +25,10 @@ class PilotLink(InProcessLink):
         self.say, self.view = say, view
         self.link_div, self.input_div = settings["rates"]["link_divisor"], ps["input_divisor"]
         self.source = source if source is not None else open_input(ps["input"], ps, say)
+        gains = np.array([[g["kp"], g["ki"], g["kd"]] for g in (ps["path_pitch_gains"], ps["alpha_throttle_gains"])])
         self.params = PilotParams(MODES.index(ps["mode"]), math.radians(ps["gamma_rate_dps"]),
-                                  math.radians(ps["waveoff_climb_deg"]), throttle_hi)
+                                  math.radians(ps["waveoff_climb_deg"]), throttle_hi, gains,
+                                  math.radians(ps["path_pitch_limit_deg"]))
         self.plant = None
         self._debriefed = True
         self.debriefs: list[dict] = []

@@ -6,12 +6,14 @@ STICK_THROTTLE in [0, 1].
   (pitch, roll and yaw rate limits of control.toml at full deflection, the sideslip loop's coordination
   on top of the yaw); the throttle lever sets the throttle; the flap stays at its trim.
 - dlc (flight-path mode, after the Magic Carpet system the paper cites): the pitch stick commands the
-  rate of the flight path's angle below the deck (GAMMA_RATE at full deflection); a path reference,
-  started where the hook is and moving along that angle with the deck, is held by the DLC flap (the
-  law's path loop); the roll stick commands a bank angle (the law's roll limit at full deflection);
-  the angle of attack stays on-speed through the law's pitch loop and the autothrottle holds the
-  airspeed, as in the paper's law. With the stick released the path is held: established on the
-  glide path, the aircraft stays on it.
+  rate of the flight path's angle below the deck (gamma_rate at full deflection); a path reference
+  starts where the hook is and moves along that angle with the deck. The hook's height error against
+  it sets the pitch attitude (on-speed AoA plus the path's angle plus the path loop's correction, held
+  by the law's pitch loop through the inner rate loop) and, for the fast response, the DLC flap (the
+  law's path gains without their integral: the flap returns to its trim once the attitude has taken
+  the correction over); the autothrottle holds the angle of attack on-speed. The roll stick commands a
+  bank angle (the law's roll limit at full deflection). With the stick released the path is held:
+  established on the glide path, the aircraft stays on it.
 - wave-off (from either mode, for the rest of the pass): full throttle, wings level, the path
   reference climbing at the wave-off angle.
 """
@@ -24,10 +26,10 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from ..control.interface import (CMD_FLAP, CMD_THROTTLE, OBS_AIM_HEIGHT, OBS_AIM_HEIGHT_RATE, OBS_ALPHA, OBS_RANGE,
-                                 OBS_RANGE_RATE, OBS_ROLL)
-from ..control.reference_law import (G_ALPHA, G_ROLL, _loop, coordinated_yaw_rate, inner_loop, autothrottle,
-                                     path_flap)
+from ..control.interface import (CMD_FLAP, CMD_THROTTLE, OBS_AIM_HEIGHT, OBS_AIM_HEIGHT_RATE, OBS_ALPHA, OBS_PITCH,
+                                 OBS_RANGE, OBS_RANGE_RATE, OBS_ROLL)
+from ..control.pid import N_PID_STATE, P_INT, filtered_rate, pid
+from ..control.reference_law import G_ALPHA, G_PATH, G_ROLL, _loop, coordinated_yaw_rate, inner_loop
 
 STICK_PITCH, STICK_ROLL, STICK_YAW, STICK_THROTTLE = range(4)
 N_STICK = 4
@@ -35,6 +37,8 @@ DIRECT, DLC = 0, 1
 MODES = ("direct", "dlc")
 # PilotState.path: the DLC path reference
 P_H_REF, P_GAMMA, P_ACTIVE, P_WAVEOFF = range(4)
+# PilotParams.gains rows (kp, ki, kd), PilotState.pids rows: the dlc mode's own loops
+F_PATH_PITCH, F_ALPHA_THROTTLE = range(2)
 
 
 class PilotParams(NamedTuple):
@@ -42,14 +46,18 @@ class PilotParams(NamedTuple):
     gamma_rate: float          # rad/s of the path angle at full pitch stick (dlc)
     waveoff_climb: float       # rad, the path's climb angle in a wave-off
     throttle_hi: float         # the throttle's upper limit (a wave-off's throttle)
+    gains: np.ndarray          # (2, 3) dlc: the hook's height error [m, m/s] -> pitch attitude [rad];
+                               # the AoA error [rad, rad/s] -> throttle
+    path_pitch_limit: float    # rad, the most the path loop adds to the pitch attitude
 
 
 class PilotState(NamedTuple):
     path: np.ndarray           # (4,): h_ref [m above the aim point], gamma [rad below the deck], active, wave-off
+    pids: np.ndarray           # (2, N_PID_STATE): the F_* loops
 
 
 def new_pilot_state() -> PilotState:
-    return PilotState(np.zeros(4))
+    return PilotState(np.zeros(4), np.zeros((2, N_PID_STATE)))
 
 
 @njit(cache=True)
@@ -70,6 +78,9 @@ def pilot_step(law, law_st, pp, pst, obs, stick, dt, cmd):
         path[P_ACTIVE] = 1.0
         path[P_H_REF] = obs[OBS_AIM_HEIGHT]
         path[P_GAMMA] = math.atan2(-obs[OBS_AIM_HEIGHT_RATE], max(closure, 1.0))
+        if pp.gains[F_PATH_PITCH, 1] > 0.0:  # bumpless: the path loop's integral starts at the present attitude
+            offset = obs[OBS_PITCH] - (law.alpha_cmd - path[P_GAMMA])
+            pst.pids[F_PATH_PITCH, P_INT] = min(pp.path_pitch_limit, max(-pp.path_pitch_limit, offset)) / pp.gains[F_PATH_PITCH, 1]
     if waveoff:
         path[P_GAMMA] = -pp.waveoff_climb
         roll_cmd = 0.0
@@ -78,13 +89,25 @@ def pilot_step(law, law_st, pp, pst, obs, stick, dt, cmd):
         roll_cmd = stick[STICK_ROLL] * law.roll_limit
     h_rate = -closure * math.tan(path[P_GAMMA])
     path[P_H_REF] += h_rate * dt
-    flap = path_flap(law, law_st, path[P_H_REF] - obs[OBS_AIM_HEIGHT], h_rate - obs[OBS_AIM_HEIGHT_RATE], dt)
+    e_h = min(law.path_error_limit, max(-law.path_error_limit, path[P_H_REF] - obs[OBS_AIM_HEIGHT]))
+    e_h_rate = h_rate - obs[OBS_AIM_HEIGHT_RATE]
+    trim, lo, hi = law.trim, law.lo, law.hi
+    g = law.gains
+    cmd[CMD_FLAP] = min(hi[CMD_FLAP], max(lo[CMD_FLAP], trim[CMD_FLAP] + g[G_PATH, 0] * e_h + g[G_PATH, 2] * e_h_rate))
+    lim = pp.path_pitch_limit
+    pitch_cmd = law.alpha_cmd - path[P_GAMMA] + pid(pp.gains, pst.pids, F_PATH_PITCH, e_h, e_h_rate, dt, -lim, lim)
     ql, pl = law.rate_limits[0], law.rate_limits[1]
-    q_cmd = _loop(law, law_st, G_ALPHA, law.alpha_cmd - obs[OBS_ALPHA], dt, -ql, ql)
+    q_cmd = _loop(law, law_st, G_ALPHA, pitch_cmd - obs[OBS_PITCH], dt, -ql, ql)
     p_cmd = _loop(law, law_st, G_ROLL, roll_cmd - obs[OBS_ROLL], dt, -pl, pl)
     inner_loop(law, law_st, obs, q_cmd, p_cmd, coordinated_yaw_rate(law, law_st, obs, dt), dt, cmd)
-    cmd[CMD_FLAP] = flap
-    cmd[CMD_THROTTLE] = pp.throttle_hi if waveoff else autothrottle(law, law_st, obs, dt)
+    if waveoff:
+        cmd[CMD_THROTTLE] = pp.throttle_hi
+    else:
+        e_a = obs[OBS_ALPHA] - law.alpha_cmd
+        cmd[CMD_THROTTLE] = trim[CMD_THROTTLE] + pid(pp.gains, pst.pids, F_ALPHA_THROTTLE, e_a,
+                                                     filtered_rate(pst.pids, F_ALPHA_THROTTLE, e_a, dt, law.tf), dt,
+                                                     lo[CMD_THROTTLE] - trim[CMD_THROTTLE],
+                                                     hi[CMD_THROTTLE] - trim[CMD_THROTTLE])
 
 
 def glide_path_error_m(obs: np.ndarray, beam_tan: float) -> float:
