@@ -82,6 +82,8 @@ class ArrestResult:
     log: np.ndarray           # (rows, len(CHANNELS))
     setup: ArrestSetup = field(repr=False)
     snapshots: list = field(default_factory=list, repr=False)  # SnapshotSegment, if asked for
+    lines: np.ndarray | None = field(default=None, repr=False)  # the ROM backend: the cables' state per log row
+                                                                # (rom.runtime.arresting_gear_line)
 
 
 ELEMENT_OUTPUTS = ("bar_force", "spring_force", "contact_force", "segment_force", "sheave_force", "strut_out",

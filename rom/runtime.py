@@ -45,7 +45,8 @@ from fullorder.elements.tire import TIRE_PARAMETERS
 from .artifact import Artifact, ArtifactError, load_artifact
 from .features import (ARREST_DIAGNOSTICS, ARREST_INPUTS, COMPONENTS, GEAR_DIAGNOSTICS, GEAR_INPUTS, GEARS, INPUTS,
                        MIRROR_OUTPUTS, NO_MIRROR, OUTPUTS, ROMS, _point, arrest_features, gear_features)
-from .lumped.arresting_gear import (LumpedArrestingGear, LumpedArrestState, lumped_arrest_step, lumped_arresting_gear,
+from .lumped.arresting_gear import (LumpedArrestingGear, LumpedArrestState, line_width, lumped_arrest_step,
+                                    lumped_arresting_gear, lumped_line,
                                     lumped_engage, new_lumped_state)
 from .lumped.hook import LumpedHook, LumpedHookState, hook_throat, lumped_hook, lumped_hook_step, new_hook_state
 from .lumped.landing_gear import (LumpedGearState, LumpedLandingGears, lumped_gears_step, lumped_landing_gears,
@@ -308,6 +309,17 @@ def arresting_gear_step(gear_m, gear_s, throat, throat_vel, dt, force_out):
     raise TypeError("arresting_gear_step is compiled only")
 
 
+def arresting_gear_line(gear_m, gear_s, out):
+    """The arresting-gear seam, compiled only: the cables' state for drawing into out
+    (arresting_gear_line_width; rom.lumped.arresting_gear.lumped_line); a POD-ECSW wire writes nan."""
+    raise TypeError("arresting_gear_line is compiled only")
+
+
+def arresting_gear_line_width(gear_m) -> int:
+    """The length of an arresting_gear_line row: the lumped gear's nodes, or 1 (a POD-ECSW wire)."""
+    return line_width(gear_m) if isinstance(gear_m, LumpedArrestingGear) else 1
+
+
 @overload(arresting_gear_engage, jit_options={"cache": True})
 def _engage_impl(gear_m, gear_s, wire_x_m, throat):
     if _is(gear_m, LumpedArrestingGear):
@@ -315,6 +327,16 @@ def _engage_impl(gear_m, gear_s, wire_x_m, throat):
     if _is(gear_m, PodArrestingGear):
         return lambda gear_m, gear_s, wire_x_m, throat: pod_engage(gear_m, gear_s, wire_x_m, throat)
     return None
+
+
+@overload(arresting_gear_line, jit_options={"cache": True})
+def _line_impl(gear_m, gear_s, out):
+    if _is(gear_m, LumpedArrestingGear):
+        return lambda gear_m, gear_s, out: lumped_line(gear_s, out)
+
+    def no_line(gear_m, gear_s, out):
+        out[0] = np.nan
+    return no_line
 
 
 @overload(arresting_gear_step, jit_options={"cache": True})

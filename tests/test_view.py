@@ -18,7 +18,8 @@ from hil.config import load_config, load_hil_settings
 from hil.links.builtin_link import BuiltinLink
 from hil.roms import load_rom
 from hil.runtime.loop import HilOptions, run_hil
-from hil.runtime.plant import HilPlant
+from hil.control.reference_law import law_step, new_law_state
+from hil.runtime.plant import AIRBORNE, TRAP, HilPlant
 from hil.view.live import LiveView
 from hil.view.recording import ViewError, ViewOptions
 from hil.view.scene import Scene
@@ -136,13 +137,48 @@ def test_the_approach_cues_show_the_controller_on_the_glide_path_and_the_wire_it
     assert np.allclose(ball_z - ball_z.mean(), 1.5 * (np.clip(dev, -2, 2) - np.clip(dev, -2, 2).mean()), atol=1e-6)
 
 
+def _rom_cables(rec, scene, s):
+    """The ROM's drawn purchase cables: (t [s], per time (2, n + 1) x of each side's nodes and the
+    crosshead [m, landing-area frame])."""
+    t, v = _column(rec, "/world/arresting_gear/cables", "LineStrips3D:strips")
+    n = len(scene.purchase_rest_m)
+    xs = []
+    for strips in v:
+        seg = np.array(strips)[:, :, 0].reshape(2, n, 2)  # side, segment, end
+        xs.append(np.column_stack([seg[:, :, 0], seg[:, -1, 1]]))
+    return t, np.array(xs)
+
+
+def test_the_rom_trap_draws_its_purchase_cables_from_the_lumped_nodes(fly_recording):
+    """From the engagement to the stop at the 3D rate: each side's nodes start at the wire on their
+    rest places; at the stop the first node has moved toward the deck by the pendant's geometric
+    payout sqrt(d^2 + l0^2) - l0 (d the run-out, l0 the half span) less its stretch, and the
+    crosshead by a little less (the dampers' strokes and the line's stretch)."""
+    rec, s, _ = fly_recording
+    scene = Scene.from_config(load_config())
+    t, x = _rom_cables(rec, scene, s)
+    wire_x = scene.wires_x_m[s["wire"] - 1]
+    assert t[0] == pytest.approx(s["t_engage_s"], abs=1.0 / POSE_HZ + 1e-9)
+    assert t[-1] == pytest.approx(s["t_stop_s"], abs=1.0 / POSE_HZ + 1e-9)
+    assert np.allclose(np.diff(t), 1.0 / POSE_HZ, atol=1e-6)
+    rest = np.append(scene.purchase_rest_m, scene.purchase_rest_m[-1] + 2.0)
+    assert np.allclose(x[0], wire_x + rest, atol=1.0)
+    d, l0 = s["stopping_distance_m"], scene.sheave_half_span_m
+    geometric = math.hypot(d, l0) - l0
+    node0 = wire_x - x[-1, :, 0]
+    assert node0 == pytest.approx([geometric, geometric], rel=0.05)
+    crosshead = wire_x + rest[-1] - x[-1, :, -1]
+    assert np.all((crosshead < node0) & (crosshead > 0.9 * node0))
+
+
 def test_a_live_hil_recording_has_every_frame_and_a_continuous_pose(tmp_path):
     cfg = load_config()
     rom = load_rom(None, cfg)
     hil = load_hil_settings()
     hil["rates"]["link_divisor"] = 1  # the law at every frame, as the batch run flies it
     path = tmp_path / "hil.rrd"
-    view = LiveView(ViewOptions(rrd=str(path)), Scene.from_config(cfg), 1e-3)
+    scene = Scene.from_config(cfg)
+    view = LiveView(ViewOptions(rrd=str(path)), scene, 1e-3, ground_rom=rom.model)
     try:
         res = run_hil(cfg, hil, BuiltinLink(hil), rom, HilOptions(lockstep=True, quiet=True), say=lambda m: None,
                       view=view)
@@ -166,25 +202,41 @@ def test_a_live_hil_recording_has_every_frame_and_a_continuous_pose(tmp_path):
     texts = [x[0] for x in _column(rec, "/events", "TextLog:text")[1]]
     assert "glide path captured" in texts and any(x.startswith("engaged wire") for x in texts)
     assert {"touchdown nose gear", "touchdown main left gear", "touchdown main right gear"} <= set(texts)
+    tc, xc = _rom_cables(rec, scene, res)  # the lumped cables from the staged rows, at the 3D rate once engaged
+    assert tc[0] == pytest.approx(res["t_engage_s"], abs=1.0 / POSE_HZ + 1e-9) and len(tc) > 50
+    assert np.allclose(np.diff(tc), 1.0 / POSE_HZ, atol=1e-6)
+    assert np.all(np.diff(xc[:, :, 0], axis=0) <= 1e-6)  # the first nodes run toward the deck
+
+
+def _stage_allocations(view, plant, cmd, frames=1000):
+    allocs = 0
+    for _ in range(frames):
+        plant.step(cmd)
+        before = rtsys.get_allocation_stats().alloc
+        view.stage(plant, cmd)
+        allocs += rtsys.get_allocation_stats().alloc - before
+    return allocs
 
 
 def test_staging_a_frame_allocates_nothing(tmp_path):
+    """Airborne and in the trap (the lumped cables staged too)."""
     cfg = load_config()
-    plant = HilPlant(cfg)
+    rom = load_rom(None, cfg)
+    plant = HilPlant(cfg, rom)
     cmd = plant.trim_cmd.copy()
-    view = LiveView(ViewOptions(rrd=str(tmp_path / "a.rrd")), Scene.from_config(cfg), plant.dt)
+    law_st = new_law_state()
+    view = LiveView(ViewOptions(rrd=str(tmp_path / "a.rrd")), Scene.from_config(cfg), plant.dt, ground_rom=rom.model)
     try:
         view.stage(plant, cmd)
-        allocs = 0
-        for _ in range(1000):
-            plant.step(cmd)
-            before = rtsys.get_allocation_stats().alloc
-            view.stage(plant, cmd)
-            allocs += rtsys.get_allocation_stats().alloc - before
+        assert _stage_allocations(view, plant, cmd) == 0
         assert view.count[0] == 1001
+        while plant.phase == AIRBORNE:  # the built-in law to the threshold
+            law_step(plant.sim.law, law_st, plant.obs, plant.dt, cmd)
+            plant.step(cmd)
+        view.stage(plant, cmd)
+        assert plant.phase == TRAP and _stage_allocations(view, plant, cmd) == 0
     finally:
         view.close()
-    assert allocs == 0
 
 
 @pytest.mark.parametrize("opts, words", [

@@ -65,7 +65,8 @@ def run_session(cfg: Config, settings: dict, link_kind: str, backend: str, rom_p
         from ..view.live import LiveView
         from ..view.scene import Scene
 
-        view = LiveView(view_opts, Scene.from_config(cfg), cfg.scenario["approach"]["dt_s"], grpc_url)
+        view = LiveView(view_opts, Scene.from_config(cfg), cfg.scenario["approach"]["dt_s"], grpc_url,
+                        ground_rom=None if rom is None else rom.model)
     link = open_link(link_kind, cfg, settings, base_dir, say=say, view=view)
     try:
         out = run_hil(cfg, settings, link, rom, opts, say=say, view=view)

@@ -16,7 +16,8 @@ from fullorder.arrest import CHANNELS, COL, GEAR_NAMES, ArrestResult, arrest_sum
 from numba import njit
 
 from rom.features import COMPONENTS, euler_angles
-from rom.runtime import DIAGNOSTICS, FRAME_S, envelope_report, for_case, ground_frame, new_ground_state
+from rom.runtime import (DIAGNOSTICS, FRAME_S, arresting_gear_line, arresting_gear_line_width, envelope_report, for_case,
+                         ground_frame, new_ground_state)
 
 from ..airframe.dynamics import airframe_rk4_step
 from ..airframe.model import build_airframe
@@ -152,9 +153,11 @@ def trap_advance(af, st, surfaces, wind, x, thrust, throttle, dt, t, sc):
 
 
 @njit(cache=True)
-def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stride, stop_speed, length_m, log, sc):
+def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stride, stop_speed, length_m, log, lines,
+               sc):
     """The trap, compiled: per frame the ROMs' wrench at the airframe's state, then one RK4 step of
-    the airframe with it. Returns the log rows written; sc.events holds the outcome and frames."""
+    the airframe with it; at each log row the cables' state into lines (arresting_gear_line). Returns
+    the log rows written; sc.events holds the outcome and frames."""
     rows, outcome = 0, TIME_LIMIT
     sc.events[0] = np.nan
     k = 0
@@ -169,6 +172,7 @@ def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stri
             outcome = code
         if k % stride == 0 or done or k == n_max:
             _log_row(log[rows], t, sc.x13, sc.r, st)
+            arresting_gear_line(rom.arresting_gear, st.gear, lines[rows])
             rows += 1
         if done or k == n_max:
             break
@@ -222,10 +226,11 @@ def run_trap_rom(cfg: Config, handover: Handover, rom, progress=None) -> ArrestR
     n_max = int(round(a["time_limit_s"] / dt))
     stride = max(1, int(round(a["log_interval_s"] / dt)))
     log = np.zeros((n_max // stride + 2, len(CHANNELS)))
+    lines = np.zeros((log.shape[0], arresting_gear_line_width(su.rom.arresting_gear)))
     sc = new_trap_scratch()
     wall0 = time.perf_counter()
     rows = _trap_loop(su.rom, su.ground, su.airframe, su.surfaces, su.wind, su.x, su.thrust_N, su.throttle, dt, n_max,
-                      stride, float(a["stop_speed_mps"]), float(cfg.carrier["deck"]["landing_area_length_m"]), log, sc)
+                      stride, float(a["stop_speed_mps"]), float(cfg.carrier["deck"]["landing_area_length_m"]), log, lines, sc)
     wall = time.perf_counter() - wall0
     events, st = sc.events, su.ground
     if progress is not None:
@@ -240,4 +245,4 @@ def run_trap_rom(cfg: Config, handover: Handover, rom, progress=None) -> ArrestR
                    frame_s=dt)
     if not su.rom.has_nets:  # a POD-ECSW set: no hook stress model
         summary.update(max_hook_stress_MPa=None, max_hook_stress_10hz_MPa=None)
-    return ArrestResult(summary, log, arrest_setup(cfg))
+    return ArrestResult(summary, log, arrest_setup(cfg), lines=lines[:rows])

@@ -4,9 +4,10 @@ FLUSH_S into view tracks and sends them to the recording's sinks -- so logging n
 loop's core or its interpreter lock.
 
 Each staged row: the frame's time, the aircraft's pose in the landing-area frame (z down), the
-phase, the plant's TRUTH, the commands, the ground ROMs' diagnostics (zero while airborne) and the
-previous frame's compute and lateness [us] (a block that does not apply to the phase is left as
-it was: the logger reads the observation only airborne, the diagnostics only in the trap). A
+phase, the plant's TRUTH, the commands, the ground ROMs' diagnostics (zero while airborne), the
+previous frame's compute and lateness [us], and the arresting gear's cables (rom.runtime.
+arresting_gear_line) (a block that does not apply to the phase is left as it was: the logger reads
+the observation only airborne, the diagnostics and the cables only in the trap). A
 logger that falls more than the ring behind drops the oldest rows and says so in the event log."""
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from scipy.spatial.transform import Rotation
 
 from fullorder.arrest import GEAR_NAMES, GRAVITY_MPS2
 from rom.handle import new_handle
-from rom.runtime import DIAG, DIAGNOSTICS
+from rom.runtime import DIAG, DIAGNOSTICS, arresting_gear_line, new_ground_state
 
 from ..control.interface import (N_CMD, N_OBS, OBS_AIM_HEIGHT, OBS_ALPHA, OBS_CLIMB_RATE, OBS_HOOK_HEIGHT,
                                  OBS_LATERAL, OBS_RANGE, OBS_RANGE_RATE)
@@ -43,7 +44,7 @@ C_CMD = C_TRUTH + N_TRUTH
 C_DIAG = C_CMD + N_CMD
 C_OBS = C_DIAG + len(DIAGNOSTICS)
 C_TIMING = C_OBS + N_OBS
-N_COLS = C_TIMING + 2
+C_LINE = C_TIMING + 2
 _Q = TRUTH["qw"]
 
 
@@ -100,8 +101,8 @@ def stage_airborne(h):
 def stage_trap(h):
     """Stage a trap frame. h.model: (ring, count, truth, cmd, timing, obs (unused: it stops at the
     threshold), x13 (the trap's airframe state in the landing-area frame), diag (the ground ROMs'
-    diagnostics)); h.state: unused."""
-    ring, count, truth, cmd, timing, obs, x13, diag = h.model
+    diagnostics), the arresting gear's model and state); h.state: unused."""
+    ring, count, truth, cmd, timing, obs, x13, diag, gear_m, gear_s = h.model
     row = _put(ring, count, truth, cmd, timing, 1.0)
     for i in range(3):
         row[C_POS + i] = x13[i]
@@ -109,6 +110,7 @@ def stage_trap(h):
         row[C_QUAT + i] = x13[6 + i]
     for j in range(diag.shape[0]):
         row[C_DIAG + j] = diag[j]
+    arresting_gear_line(gear_m, gear_s, row[C_LINE:])
     count[0] += 1
 
 
@@ -153,6 +155,10 @@ def rows_to_tracks(rows: np.ndarray, scene: Scene) -> Tracks:
     return Tracks(t, rows[:, C_POS:C_POS + 3], q, theta, stroke, wire, series)
 
 
+def _ring_columns(scene: Scene) -> int:
+    return C_LINE + 2 * len(scene.purchase_rest_m) + 2
+
+
 def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptions, scene: Scene,
                  grpc_url: str | None, stop, events, ready) -> None:
     """The logger process: every FLUSH_S, the rows staged since the last batch into the recording.
@@ -161,7 +167,7 @@ def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptio
     os.nice(LOGGER_NICE)
     ring_shm, count_shm = shared_memory.SharedMemory(ring_name), shared_memory.SharedMemory(count_name)
     try:
-        ring = np.ndarray((capacity, N_COLS), dtype=np.float64, buffer=ring_shm.buf)
+        ring = np.ndarray((capacity, _ring_columns(scene)), dtype=np.float64, buffer=ring_shm.buf)
         count = np.ndarray((1,), dtype=np.int64, buffer=count_shm.buf)
         rec = Recording(opts, scene, grpc_url, name="hil")
         ready.set()
@@ -183,6 +189,8 @@ def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptio
                 cut = np.flatnonzero(np.diff(rows[:, C_PHASE]) != 0) + 1
                 for part in np.split(rows, cut):
                     rec.send_tracks(rows_to_tracks(part, scene))
+                    if part[0, C_PHASE] > 0.5:
+                        rec.send_cable_lines(part[:, C_T], part[:, C_LINE:])
             while True:
                 try:
                     t_s, text, level = events.get_nowait()
@@ -200,13 +208,17 @@ def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptio
 
 class LiveView:
     """The loop's side: `stage(plant)` once a frame (after the plant's step), `event(...)` for the
-    loop's and the plant's events, `close()` at the end (waits for the logger to send the rest)."""
+    loop's and the plant's events, `close()` at the end (waits for the logger to send the rest).
+    ground_rom: the run's rom.runtime.GroundRom (its trap staging compiled before any clock starts),
+    or None (a run without a trap)."""
 
-    def __init__(self, opts: ViewOptions, scene: Scene, dt_s: float, grpc_url: str | None = None):
+    def __init__(self, opts: ViewOptions, scene: Scene, dt_s: float, grpc_url: str | None = None,
+                 ground_rom=None):
         capacity = int(round(RING_S / dt_s))
-        self._ring_shm = shared_memory.SharedMemory(create=True, size=capacity * N_COLS * 8)
+        cols = _ring_columns(scene)
+        self._ring_shm = shared_memory.SharedMemory(create=True, size=capacity * cols * 8)
         self._count_shm = shared_memory.SharedMemory(create=True, size=8)
-        self.ring = np.ndarray((capacity, N_COLS), dtype=np.float64, buffer=self._ring_shm.buf)
+        self.ring = np.ndarray((capacity, cols), dtype=np.float64, buffer=self._ring_shm.buf)
         self.count = np.ndarray((1,), dtype=np.int64, buffer=self._count_shm.buf)
         self.count[0] = 0
         self.timing = np.zeros(2)   # the previous frame's compute and lateness [us], set by the loop
@@ -222,20 +234,24 @@ class LiveView:
                 self.close()
                 raise RuntimeError(f"the view's logger process did not start (exit code {self._proc.exitcode})")
         self._plant, self._phase, self._stage, self._handle = None, None, None, None
-        self._warm_up()
+        self._warm_up(ground_rom)
 
-    def _warm_up(self) -> None:
-        """Compile (or load) both staging kernels and their handles before any clock starts."""
+    def _warm_up(self, ground_rom) -> None:
+        """Compile (or load) the staging kernels and their handles before any clock starts."""
         base = (self.ring, self.count, np.zeros(N_TRUTH), np.zeros(N_CMD), self.timing, np.zeros(N_OBS))
         stage_airborne(new_handle((*base, np.zeros(3), np.eye(3), np.zeros(3), 0.0, np.zeros((3, 3)), np.zeros((3, 3)),
                                    np.zeros((3, 3))), ()))
-        stage_trap(new_handle((*base, np.zeros(13), np.zeros(len(DIAGNOSTICS))), ()))
+        if ground_rom is not None:
+            gear_s = new_ground_state(ground_rom, 0.0, 0.0).gear
+            stage_trap(new_handle((*base, np.zeros(13), np.zeros(len(DIAGNOSTICS)), ground_rom.arresting_gear, gear_s),
+                                  ()))
         self.count[0] = 0
 
     def _bind(self, plant, cmd: np.ndarray) -> None:
         base = (self.ring, self.count, plant.truth, cmd, self.timing, plant.obs)
         if plant.phase == TRAP:
-            self._stage, model = stage_trap, (*base, plant.setup.x, plant.setup.ground.diag)
+            su = plant.setup
+            self._stage, model = stage_trap, (*base, su.x, su.ground.diag, su.rom.arresting_gear, su.ground.gear)
         else:
             st, c = plant.sim.state, plant.sim.model.carrier
             self._stage, model = stage_airborne, (*base, st.ship_pos, st.ship_dcm, c.ramp, c.angled, np.zeros((3, 3)),

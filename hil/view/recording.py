@@ -22,7 +22,7 @@ import numpy as np
 
 from ..config import ConfigError
 from .scene import PLOT_GROUPS, Scene, blueprint, log_static_scene, quat_to_view_xyzw, to_view
-from .tracks import Tracks
+from .tracks import Tracks, lumped_cable_segments
 
 TIMELINE = "sim_time"
 TRAIL_S = 5.0      # the flight-path trail: the last this many seconds
@@ -163,7 +163,7 @@ class Recording:
         self.rec.log("world/aircraft/tires", rr.Points3D.from_fields(radii=0.35, colors=[[40, 40, 40]]), static=True)
         self.rec.log("world/arresting_gear/cables", rr.LineStrips3D.from_fields(radii=0.05, colors=[[230, 140, 40]]),
                      static=True)
-        self._clock = {}            # period -> the last grid slot sent (the 3D rates run across batches)
+        self._clock = {}            # (what, period) -> the last grid slot sent (the 3D rates run across batches)
         self._trail = np.zeros((0, 4))  # (t, cg) of the trail's points so far, the last TRAIL_S of them
         self._wires_drawn = False
 
@@ -182,7 +182,7 @@ class Recording:
     def send_tracks(self, tr: Tracks) -> None:
         """A run's tracks: every series sample, the 3D scene at the pose rate, the trail."""
         self.send_series(tr.t_s, tr.series)
-        pick = self._every(tr.t_s, 1.0 / self.opts.pose_hz)
+        pick = self._every(tr.t_s, 1.0 / self.opts.pose_hz, "poses")
         if pick.size:
             self._send_poses(tr, pick)
         self._send_trail(tr)
@@ -248,8 +248,16 @@ class Recording:
                                       np.ones(len(caught), dtype=np.int64)))
         self._wires_drawn = True
 
+    def send_cable_lines(self, t_s: np.ndarray, lines: np.ndarray) -> None:
+        """The ROM's lumped cables from rows of rom.runtime.arresting_gear_line at times t_s [s], at
+        the 3D rate, once engaged."""
+        pick = self._every(t_s, 1.0 / self.opts.pose_hz, "cables")
+        pick = pick[np.isfinite(lines[pick, 0])]
+        if pick.size:
+            self.send_cables(t_s[pick], lumped_cable_segments(self.scene, lines[pick]))
+
     def send_cables(self, t_s: np.ndarray, segments: list[np.ndarray]) -> None:
-        """The full-order cables as line strips (one per bar) at the snapshots' times."""
+        """The cables as line strips (one per segment) at times t_s [s]."""
         if not segments:
             return
         rr = self.rr
@@ -261,9 +269,9 @@ class Recording:
     def _send_trail(self, tr: Tracks) -> None:
         """The flight path over the last TRAIL_S, redrawn at TRAIL_HZ."""
         rr = self.rr
-        pts = self._every(tr.t_s, TRAIL_POINT_S)
+        pts = self._every(tr.t_s, TRAIL_POINT_S, "trail points")
         trail = np.vstack([self._trail, np.column_stack([tr.t_s[pts], tr.cg_m[pts]])])
-        at = self._every(tr.t_s, 1.0 / TRAIL_HZ)
+        at = self._every(tr.t_s, 1.0 / TRAIL_HZ, "trail")
         if at.size:
             strips = []
             for k in at:
@@ -275,15 +283,15 @@ class Recording:
                                       np.ones(len(at), dtype=np.int64)))
         self._trail = trail[trail[:, 0] >= trail[-1, 0] - TRAIL_S] if len(trail) else trail
 
-    def _every(self, t_s: np.ndarray, period_s: float) -> np.ndarray:
-        """Indices of the samples that open a new slot of period_s on the recording's clock (slots
-        already sent by an earlier batch are not sent again)."""
+    def _every(self, t_s: np.ndarray, period_s: float, what: str) -> np.ndarray:
+        """Indices of the samples that open a new slot of period_s on the recording's clock of `what`
+        (slots already sent by an earlier batch are not sent again)."""
         if len(t_s) == 0:
             return np.zeros(0, dtype=np.int64)
         slot = np.floor(t_s / period_s + 1e-9)
-        last = self._clock.get(period_s, -math.inf)
+        last = self._clock.get((what, period_s), -math.inf)
         new = np.flatnonzero((np.diff(slot, prepend=last) > 0))
-        self._clock[period_s] = max(last, float(slot[-1]))
+        self._clock[(what, period_s)] = max(last, float(slot[-1]))
         return new
 
     def close(self) -> None:

@@ -59,6 +59,9 @@ def record_fly(rec: Recording, summary: dict, approach, trap, handover) -> None:
         rec.send_tracks(approach_tracks(approach.log, rec.scene))
     if trap is not None:
         rec.send_tracks(trap_tracks(trap.log, handover.t_s, rec.scene, handover.wind, handover.surfaces))
-        rec.send_cables(*cable_segments(trap.snapshots, handover.t_s))
+        if trap.lines is not None:  # the ROM backend
+            rec.send_cable_lines(trap.log[:, COL["t_s"]] + handover.t_s, trap.lines)
+        else:
+            rec.send_cables(*cable_segments(trap.snapshots, handover.t_s))
     for t, text, level in fly_events(summary, approach, trap, handover):
         rec.event(t, text, level)

@@ -11,6 +11,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from fullorder.arrest import COL, GEAR_NAMES, GRAVITY_MPS2
+from fullorder.components.arresting_gear import BELOW_DECK_M
+from rom.lumped.arresting_gear import CROSSHEAD_GAP_M
 
 from ..scenario.simulation import LOG
 from .scene import Scene
@@ -63,6 +65,22 @@ def cable_segments(snapshots: list, t0_s: float) -> tuple[np.ndarray, list[np.nd
             times.append(t + t0_s)
             segments.append(np.concatenate([x[bars], np.stack([x[ends], sheaves], axis=1)]))
     return np.array(times), segments
+
+
+def lumped_cable_segments(scene: Scene, lines: np.ndarray) -> list[np.ndarray]:
+    """The ROM's lumped purchase cables from rows of rom.runtime.arresting_gear_line (engaged rows
+    only): each side's nodes, displaced toward the deck, and the crosshead on the full-order
+    model's unfolded below-deck line (as cable_segments draws it). Per row, (2 n, 2, 3) segments in
+    the landing-area frame."""
+    rest = scene.purchase_rest_m
+    n = len(rest)
+    out = []
+    for row in lines:
+        wire_x, payout, u = row[0], row[1], row[2:2 + 2 * n].reshape(2, n)
+        x = np.column_stack([wire_x + rest - u, np.full(2, wire_x + rest[-1] + CROSSHEAD_GAP_M - payout)])
+        pts = np.stack([x, np.zeros_like(x), np.full_like(x, BELOW_DECK_M)], axis=-1)  # (2, n + 1, 3)
+        out.append(np.stack([pts[:, :-1], pts[:, 1:]], axis=2).reshape(2 * n, 2, 3))
+    return out
 
 
 def cue_series(scene: Scene, hook_x_m, lateral_m, hook_height_m, aim_height_m, range_m, closure_mps, sink_mps,

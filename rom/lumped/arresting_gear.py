@@ -54,6 +54,7 @@ class LumpedArrestingGear(NamedTuple):
     engine_f: np.ndarray       # (n,) N
     engine_c: np.ndarray       # (n,) N s^2/m^2
     substep_s: float
+    line_rest_m: np.ndarray    # (n,) m: each node's place along the unfolded below-deck line (purchase_line_rest_m)
 
 
 class LumpedArrestState(NamedTuple):
@@ -69,15 +70,27 @@ class LumpedArrestState(NamedTuple):
     work: np.ndarray       # (2, 5) per side: payout [m], its rate [m/s], unit vector to the sheave
 
 
+CROSSHEAD_GAP_M = 2.0  # the anchor damper's 0.5 m and the 1.5 m dead end, from node n-1 to the crosshead
+
+
+def purchase_line_rest_m(gear: dict) -> np.ndarray:
+    """(n,) m: the nodes' places along the unfolded below-deck line of the full-order builder, from
+    below the deck sheave: node 0 there, node 1 past the sheave damper's 0.5 m, then the line's bars
+    (the first one shortened by that 0.5 m)."""
+    pc = gear["purchase_cable"]
+    bars = np.full(pc["segments"] - 1, pc["below_deck_length_m"] / pc["segments"])
+    bars[0] -= 0.5
+    return np.concatenate([[0.0, 0.5], 0.5 + np.cumsum(bars)])
+
+
 def lumped_arresting_gear(gear: dict, substep_s: float = SUBSTEP_S) -> LumpedArrestingGear:
     """The lumped gear from an arresting_gear.toml configuration."""
     p, pc, e = gear["pendant"], gear["purchase_cable"], gear["engine"]
     l0, z = 0.5 * p["sheave_span_m"], -p["height_m"]
     seg = pc["below_deck_length_m"] / pc["segments"]
     rho = pc["linear_density_kg_m"]
-    # The line's bars: the first one shortened by the sheave damper's 0.5 m (full-order builder).
-    bars = np.full(pc["segments"] - 1, seg)
-    bars[0] -= 0.5
+    rest = purchase_line_rest_m(gear)
+    bars = np.diff(rest[1:])
     side = l0 - p["terminal_gap_m"]                    # pendant from the centreline to a terminal
     k1 = 1.0 / (side / p["axial_stiffness_N"] + p["terminal_gap_m"] / pc["axial_stiffness_N"])
     ea_l = pc["axial_stiffness_N"] / seg
@@ -100,13 +113,30 @@ def lumped_arresting_gear(gear: dict, substep_s: float = SUBSTEP_S) -> LumpedArr
         p["axial_damping_N_s"] / side, pc["axial_stiffness_N"] / bars, pc["axial_damping_N_s"] / bars, mass,
         crosshead_kg, np.array(xs, float), np.array(fs, float),
         np.array(cs, float), np.array(rs, float), ea_l, grid[1:].copy(), force[1:].copy(), c[1:].copy(),
-        float(substep_s))
+        float(substep_s), rest)
 
 
 def new_lumped_state(m: LumpedArrestingGear) -> LumpedArrestState:
     n = m.mass.shape[0]
     return LumpedArrestState(np.zeros((2, n)), np.zeros((2, n)), np.zeros(2), np.full(1, np.nan), np.zeros(2),
                              np.zeros(2), np.zeros(2), np.zeros(1), np.zeros((2, 5)))
+
+
+def line_width(m: LumpedArrestingGear) -> int:
+    """The length of a lumped_line row."""
+    return 2 * m.mass.shape[0] + 2
+
+
+@njit(cache=True, inline="always")
+def lumped_line(st, out):
+    """The cables' state for drawing into out (line_width): the wire caught [m from the ramp; nan
+    before engagement], the crosshead's payout [m], then each side's node displacements toward the
+    deck [m] (port, starboard)."""
+    n = st.u.shape[1]
+    out[0], out[1] = st.wire_x[0], st.crosshead[0]
+    for s in range(2):
+        for k in range(n):
+            out[2 + s * n + k] = st.u[s, k]
 
 
 @njit(cache=True, inline="always")
