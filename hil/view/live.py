@@ -37,7 +37,6 @@ from .tracks import DEG, Tracks, cue_series
 
 FLUSH_S = 0.25          # the logger sends what is new this often, or when a quarter of the ring is new
 POLL_S = 0.02           # (which it looks at this often: lockstep runs many times faster than real time)
-LOGGER_NICE = 10
 RING_S = 8.0            # the ring holds this much simulated time at the physics rate
 C_T, C_POS, C_QUAT, C_PHASE, C_TRUTH = 0, 1, 4, 8, 9
 C_CMD = C_TRUTH + N_TRUTH
@@ -155,6 +154,14 @@ def rows_to_tracks(rows: np.ndarray, scene: Scene) -> Tracks:
     return Tracks(t, rows[:, C_POS:C_POS + 3], q, theta, stroke, wire, series)
 
 
+def _idle_priority() -> None:
+    """This thread and those it starts: SCHED_IDLE where the platform has it, else nice 19."""
+    if hasattr(os, "SCHED_IDLE"):
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+    else:
+        os.nice(19)
+
+
 def _ring_columns(scene: Scene) -> int:
     return C_LINE + 2 * len(scene.purchase_rest_m) + 2
 
@@ -162,9 +169,9 @@ def _ring_columns(scene: Scene) -> int:
 def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptions, scene: Scene,
                  grpc_url: str | None, stop, events, ready) -> None:
     """The logger process: every FLUSH_S, the rows staged since the last batch into the recording.
-    It runs at a lower priority (nice LOGGER_NICE), so that it yields the cores to the loop and
-    the flight controller."""
-    os.nice(LOGGER_NICE)
+    It and its threads (rerun's batcher and sinks, started after this) run under SCHED_IDLE, so
+    that they take a core only when the loop and the flight controller leave it idle."""
+    _idle_priority()
     ring_shm, count_shm = shared_memory.SharedMemory(ring_name), shared_memory.SharedMemory(count_name)
     try:
         ring = np.ndarray((capacity, _ring_columns(scene)), dtype=np.float64, buffer=ring_shm.buf)
@@ -221,6 +228,9 @@ class LiveView:
         self.ring = np.ndarray((capacity, cols), dtype=np.float64, buffer=self._ring_shm.buf)
         self.count = np.ndarray((1,), dtype=np.int64, buffer=self._count_shm.buf)
         self.count[0] = 0
+        # Touch every page now: a fresh shared-memory page faults on its first write, which on the
+        # loop's side cost about 3 us a frame (a page every few rows) for the ring's first pass.
+        self.ring[:] = 0.0
         self.timing = np.zeros(2)   # the previous frame's compute and lateness [us], set by the loop
         ctx = mp.get_context("spawn")
         self._stop, self._events, ready = ctx.Event(), ctx.Queue(), ctx.Event()
