@@ -521,6 +521,18 @@ def _bench_hil(args) -> int:
     return 0
 
 
+def cmd_fuzz(args) -> int:
+    from .reliability.fuzz import run_fuzz
+
+    out = run_fuzz(args.engine, args.seconds, args.target, Path(args.crashes) if args.crashes else None,
+                   say=lambda m: print(m, file=sys.stderr))
+    rows = [f"  {r['target']:<24} {r['inputs'] or 0:>9} inputs  {r['crashes']} crashes  ({r['what']})"
+            for r in out["targets"]]
+    _emit(args, out, "\n".join([f"fuzz ({out['engine']}, {args.seconds:g} s a target): {out['inputs']} inputs, "
+                                 f"{out['crashes']} crashes", *rows]))
+    return 1 if out["crashes"] else 0
+
+
 def cmd_report(args) -> int:
     from .report import write_report
 
@@ -628,6 +640,15 @@ def build_parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("report", help="the validation report: the paper's cases (trim, default approach and trap, "
                         "Table 5) run now, figures like the paper's and a Markdown page of the paper's numbers beside ours")
     rp.add_argument("--out", metavar="DIR", required=True, help="directory for report.md and its PNG figures (created)")
+    fz = sub.add_parser("fuzz", help="fuzz every decoder of outside bytes (links, configuration, sweep, dataset and "
+                        "ROM files): inputs tried and crashes per decoder")
+    fz.add_argument("--engine", choices=("mutate", "atheris"), default="mutate",
+                    help="mutate: seeded byte mutations of valid inputs (no dependency); atheris: coverage-guided "
+                         "(libFuzzer), a process per decoder")
+    fz.add_argument("--seconds", type=float, default=10.0, metavar="S", help="seconds per decoder (default 10)")
+    fz.add_argument("--target", action="append", metavar="NAME", help="only this decoder (repeatable)")
+    fz.add_argument("--crashes", metavar="DIR", help="where a crashing input is written (default: the temp directory)")
+    fz.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     b = sub.add_parser("bench", help="benchmarks: approach (real-time factor of the batch approach), "
                        "fullorder (FEM step time against OpenSeesPy), datagen (runs per hour, 1 and 2 workers), "
                        "rom (one frame of all ground ROMs; speed-up against the full-order trap), hil (the real-time loop's "
@@ -655,6 +676,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.set_defaults(run=cmd_bench)
     h.set_defaults(run=cmd_hil)
     rp.set_defaults(run=cmd_report)
+    fz.set_defaults(run=cmd_fuzz)
     return p
 
 

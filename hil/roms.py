@@ -36,6 +36,26 @@ class LoadedRom:
                                "hook": "lumped full-order", "hook stress": "none" if pod else "neural"}}
 
 
+def _meta_errors(meta: dict) -> list[str]:
+    """What the runtime and its reports read from an artifact's meta, checked (geometry: by
+    rom.sequences.Geometry.from_meta)."""
+    errors = []
+    prov = meta.get("provenance")
+    if not isinstance(prov, dict) or not all(isinstance(prov.get(k), str) for k in ("model_hash", "dataset")):
+        errors.append("'provenance' must hold the texts 'model_hash' and 'dataset'")
+    ranges = meta.get("conditions_ranges", {})
+    if not isinstance(ranges, dict) or not all(
+            isinstance(r, list) and len(r) == 2 and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                        for v in r) for r in ranges.values()):
+        errors.append("'conditions_ranges' must map each condition to [low, high] numbers")
+    for key in ("training", "inputs", "outputs"):
+        if not isinstance(meta.get(key), dict):
+            errors.append(f"{key!r} must be a table")
+    if not isinstance(meta.get("validation"), (dict, type(None))):
+        errors.append("'validation' must be a table or null")
+    return errors
+
+
 def load_rom(path, cfg: Config, neural_gears: bool = False) -> LoadedRom:
     """The artifact at path (None: the shipped default) as a runtime model; neural_gears: its gear
     nets instead of the lumped gears."""
@@ -49,6 +69,9 @@ def load_rom(path, cfg: Config, neural_gears: bool = False) -> LoadedRom:
         raise
     except ValueError as exc:  # geometry or parameters the full-order builders reject
         raise lumped_build_error(exc) from None
+    errors = _meta_errors(art.meta)
+    if errors:
+        raise ArtifactError(f"{p}: meta: {'; '.join(errors)}")
     return LoadedRom(model, art, str(p), art.meta["provenance"]["model_hash"] == cfg.digest())
 
 

@@ -19,6 +19,7 @@ import h5py
 import numpy as np
 
 from .dataset import group_checksum, replace_atomic, tmp_beside
+from .hdf5_probe import probe
 
 ARTIFACT_SCHEMA = "tailhook.rom/1"
 ARTIFACT_KINDS = ("pod", "neural")
@@ -130,6 +131,9 @@ def load_artifact(path, kind: str | None = None) -> Artifact:
     path = Path(path)
     if not path.is_file():
         raise ArtifactError(f"{path}: artifact file missing; expected a file written by save_artifact")
+    unreadable = probe(path)
+    if unreadable is not None:
+        raise ArtifactError(f"{path}: not a readable HDF5 artifact (truncated, corrupt or another format): {unreadable}")
     try:
         with h5py.File(path, "r") as fh:
             schema = fh.attrs.get("schema")

@@ -29,6 +29,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from .hdf5_probe import probe
+
 DATASET_SCHEMA = "tailhook.dataset/1"
 MANIFEST_SCHEMA = "tailhook.manifest/1"
 COMPRESS_MIN_SIZE = 4096  # arrays at least this many elements are stored gzip-compressed
@@ -143,6 +145,9 @@ def verify_run(path: Path, run_id: str | None = None) -> str:
     run_id = run_id or path.stem
     if not path.is_file():
         raise DatasetError(f"{path}: run file missing")
+    unreadable = probe(path)
+    if unreadable is not None:
+        raise DatasetError(f"{path}: not a readable HDF5 run file (truncated or corrupt): {unreadable}")
     try:
         with h5py.File(path, "r") as fh:
             schema = fh.attrs.get("schema")

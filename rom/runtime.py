@@ -53,7 +53,8 @@ from .lumped.landing_gear import (LumpedGearState, LumpedLandingGears, lumped_ge
                                   new_gear_state)
 from .pod.arresting_gear import (POD_ARRAYS, THROAT_FEATURES, PodArrestingGear, PodArrestState, new_pod_state,
                                  pod_arrest_step, pod_arresting_gear_from_arrays, pod_engage, pod_for_setup)
-from .neural.runtime import NET_ARRAYS, NeuralNet, NeuralScratch, empty_net, net_from_arrays, net_step, new_scratch
+from .neural.runtime import (NET_ARRAYS, NeuralNet, NeuralScratch, empty_net, net_array_errors, net_from_arrays, net_step,
+                             new_scratch)
 from .sequences import Geometry
 
 FRAME_S = 1.0e-3  # s, the frame every ground ROM steps at (the nets' training frame)
@@ -135,10 +136,10 @@ def ground_rom_from_artifact(art: Artifact, setup, neural_gears: bool = False) -
         missing = [k for k in (*NET_ARRAYS, "x_min", "x_max") if k not in arrays]
         if missing:
             raise ArtifactError(f"{art.path}: component '{rom}' lacks arrays {missing}")
-        want_in, want_out = len(INPUTS[rom]), len(OUTPUTS[rom])
-        if arrays["w_ih"].shape[1] != want_in or arrays["w2"].shape[0] != want_out:
-            raise ArtifactError(f"{art.path}: component '{rom}' maps {arrays['w_ih'].shape[1]} inputs to "
-                                f"{arrays['w2'].shape[0]} outputs; this version needs {want_in} -> {want_out}")
+        errors = net_array_errors(arrays, len(INPUTS[rom]), len(OUTPUTS[rom]))
+        if errors:
+            raise ArtifactError(f"{art.path}: component '{rom}' (a net of {len(INPUTS[rom])} inputs and "
+                                f"{len(OUTPUTS[rom])} outputs in this version): {'; '.join(errors[:3])}")
     try:
         geo = Geometry.from_meta(art.meta["geometry"])
     except (KeyError, TypeError, ValueError) as exc:

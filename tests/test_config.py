@@ -107,3 +107,12 @@ def test_hil_settings_are_validated_with_clear_errors(tmp_path):
         p.write_text(base.replace(old, new))
         with pytest.raises(ConfigError, match=message):
             load_hil_settings(p)
+
+
+def test_a_relative_zenoh_config_file_is_found_beside_its_hil_toml_from_any_directory(tmp_path, monkeypatch):
+    (tmp_path / "conf").mkdir()
+    (tmp_path / "conf" / "zenoh.json5").write_text("{}")
+    p = tmp_path / "conf" / "hil.toml"
+    p.write_text((DATA_DIR / "hil.toml").read_text().replace('config_file = ""', 'config_file = "zenoh.json5"'))
+    monkeypatch.chdir(tmp_path)  # not the hil.toml's directory
+    assert load_hil_settings(p)["zenoh"]["config_file"] == str((tmp_path / "conf" / "zenoh.json5").resolve())

@@ -5,6 +5,8 @@ the batch and the live path), the staging call allocating nothing, and bad view 
 
 import json
 import math
+import os
+import time
 from collections import defaultdict
 
 import numpy as np
@@ -188,6 +190,7 @@ def test_a_live_hil_recording_has_every_frame_and_a_continuous_pose(tmp_path):
     rec = _read(str(path))
     t_loop, loop_us = _scalars(rec, "loop_us")
     assert len(t_loop) == res["frames"] and np.all(np.isfinite(loop_us))  # every frame's scalars
+    assert res["view"] == {"frames_staged": res["frames"], "frames_dropped": 0}
     t, load = _scalars(rec, "hook_load_kN")
     assert load.max() == pytest.approx(res["peak_hook_load_kN"], rel=1e-9)
     tp, pos = _poses(rec)
@@ -206,6 +209,33 @@ def test_a_live_hil_recording_has_every_frame_and_a_continuous_pose(tmp_path):
     assert tc[0] == pytest.approx(res["t_engage_s"], abs=1.0 / POSE_HZ + 1e-9) and len(tc) > 50
     assert np.allclose(np.diff(tc), 1.0 / POSE_HZ, atol=1e-6)
     assert np.all(np.diff(xc[:, :, 0], axis=0) <= 1e-6)  # the first nodes run toward the deck
+
+
+def test_in_lockstep_a_stalled_logger_holds_the_loop_and_loses_no_frame(tmp_path):
+    """The logger process stopped (SIGSTOP) for 3 s from the start: the lockstep loop, which would
+    lap the 8 s ring in about a second, waits for it; every frame reaches the file."""
+    import signal
+    import threading
+
+    cfg = load_config()
+    hil = load_hil_settings()
+    path = tmp_path / "stalled.rrd"
+    view = LiveView(ViewOptions(rrd=str(path)), Scene.from_config(cfg), 1e-3)
+    os.kill(view._proc.pid, signal.SIGSTOP)
+    resume = threading.Timer(3.0, os.kill, (view._proc.pid, signal.SIGCONT))
+    resume.start()
+    try:
+        t0 = time.monotonic()
+        res = run_hil(cfg, hil, BuiltinLink(hil), None, HilOptions(lockstep=True, quiet=True), say=lambda m: None,
+                      view=view)
+        wall = time.monotonic() - t0
+    finally:
+        resume.join()
+        view.close()
+    assert res["outcome"] == "threshold" and wall > 2.5  # it waited for the logger
+    assert res["view"] == {"frames_staged": res["frames"], "frames_dropped": 0}
+    t_loop, _ = _scalars(_read(str(path)), "loop_us")
+    assert len(t_loop) == res["frames"]
 
 
 def _stage_allocations(view, plant, cmd, frames=1000):
@@ -229,7 +259,7 @@ def test_staging_a_frame_allocates_nothing(tmp_path):
     try:
         view.stage(plant, cmd)
         assert _stage_allocations(view, plant, cmd) == 0
-        assert view.count[0] == 1001
+        assert view.count[0] == 1001  # K_STAGED
         while plant.phase == AIRBORNE:  # the built-in law to the threshold
             law_step(plant.sim.law, law_st, plant.obs, plant.dt, cmd)
             plant.step(cmd)

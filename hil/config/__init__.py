@@ -223,6 +223,9 @@ def load_hil_settings(path: str | Path | None = None) -> dict:
                           "indices (pitch, roll, yaw)")
     data["pilot"]["gamepad_axes"] = [int(a) for a in axes]
     cfgfile = data["zenoh"]["config_file"]
-    if cfgfile and not (p.parent / cfgfile).is_file() and not Path(cfgfile).is_file():
-        raise ConfigError(f"{p.name}: key 'zenoh.config_file': {cfgfile}: file not found")
+    if cfgfile:  # beside the hil.toml first, then as given; kept absolute, so any working directory finds it
+        found = next((c for c in (p.parent / cfgfile, Path(cfgfile)) if c.is_file()), None)
+        if found is None:
+            raise ConfigError(f"{p.name}: key 'zenoh.config_file': {cfgfile}: file not found")
+        data["zenoh"]["config_file"] = str(found.resolve())
     return data

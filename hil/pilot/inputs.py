@@ -141,21 +141,25 @@ class ManualControlInput(_Stick):
                 continue
             if msg is None:
                 return
-            kind = msg.get_type()
-            if kind == "BAD_DATA":  # bytes that are no MAVLink message (or fail their checksum)
-                self.counters["rejected"] += 1
-                continue
-            if kind != "MANUAL_CONTROL":
-                continue
-            x, y, z, r = (float(v) for v in (msg.x, msg.y, msg.z, msg.r))
-            if not (abs(x) <= 1000 and abs(y) <= 1000 and abs(r) <= 1000 and 0 <= z <= 1000):
-                self.counters["rejected"] += 1
-                continue
-            self.stick[STICK_PITCH], self.stick[STICK_ROLL] = -x / 1000.0, y / 1000.0
-            self.stick[STICK_YAW], self.stick[STICK_THROTTLE] = r / 1000.0, z / 1000.0
-            if int(msg.buttons) >> self.s["mavlink_waveoff_button"] & 1:
-                self.waveoff = True
-            self.counters["accepted"] += 1
+            self._take(msg)
+
+    def _take(self, msg) -> None:
+        """One parsed message: MANUAL_CONTROL in range moves the stick, anything malformed is counted."""
+        kind = msg.get_type()
+        if kind == "BAD_DATA":  # bytes that are no MAVLink message (or fail their checksum)
+            self.counters["rejected"] += 1
+            return
+        if kind != "MANUAL_CONTROL":
+            return
+        x, y, z, r = (float(v) for v in (msg.x, msg.y, msg.z, msg.r))
+        if not (abs(x) <= 1000 and abs(y) <= 1000 and abs(r) <= 1000 and 0 <= z <= 1000):
+            self.counters["rejected"] += 1
+            return
+        self.stick[STICK_PITCH], self.stick[STICK_ROLL] = -x / 1000.0, y / 1000.0
+        self.stick[STICK_YAW], self.stick[STICK_THROTTLE] = r / 1000.0, z / 1000.0
+        if int(msg.buttons) >> self.s["mavlink_waveoff_button"] & 1:
+            self.waveoff = True
+        self.counters["accepted"] += 1
 
     def close(self) -> None:
         self.conn.close()

@@ -91,6 +91,8 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print, view=No
     notes = apply_process_settings(opts.priority, opts.cpu)
     for m in notes:
         say(m)
+    if view is not None:
+        view.lossless = opts.lockstep  # lockstep is not real time: the view waits for its logger, loses nothing
     def event(t_s: float, name: str, detail: str = "") -> None:
         link.event(t_s, name, detail)
         if view is not None:
@@ -215,5 +217,7 @@ def run_hil(cfg, settings: dict, link, rom, opts: HilOptions, say=print, view=No
         summary["outcome"] = "duration reached"
     if plant.outcome == "diverged":
         summary["dump"] = _write_dump(opts.dump_path, ring, k)
+    if view is not None:
+        summary["view"] = view.counters()
     event(plant.t_s, "run ended", summary["outcome"])
     return summary

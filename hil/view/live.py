@@ -8,7 +8,8 @@ phase, the plant's TRUTH, the commands, the ground ROMs' diagnostics (zero while
 previous frame's compute and lateness [us], and the arresting gear's cables (rom.runtime.
 arresting_gear_line) (a block that does not apply to the phase is left as it was: the logger reads
 the observation only airborne, the diagnostics and the cables only in the trap). A
-logger that falls more than the ring behind drops the oldest rows and says so in the event log."""
+logger that falls more than the ring behind drops the oldest rows and says so in the event log, in
+real time; in lockstep (`lossless`) the loop waits for it instead, so that no frame is lost."""
 
 from __future__ import annotations
 
@@ -44,12 +45,13 @@ C_DIAG = C_CMD + N_CMD
 C_OBS = C_DIAG + len(DIAGNOSTICS)
 C_TIMING = C_OBS + N_OBS
 C_LINE = C_TIMING + 2
+K_STAGED, K_SENT, K_DROPPED = range(3)   # the shared counters
 _Q = TRUTH["qw"]
 
 
 @njit(cache=True, inline="always")
 def _put(ring, count, truth, cmd, timing, phase):
-    row = ring[count[0] % ring.shape[0]]
+    row = ring[count[K_STAGED] % ring.shape[0]]
     row[C_T] = truth[0]
     row[C_PHASE] = phase
     for j in range(truth.shape[0]):
@@ -93,7 +95,8 @@ def stage_airborne(h):
         a0, a1 = r_bl[0, j], r_bl[1, j]
         r_bl[0, j], r_bl[1, j] = ca * a0 + sa * a1, -sa * a0 + ca * a1
     dcm_to_quat(r_bl, row[C_QUAT:C_QUAT + 4])
-    count[0] += 1
+    count[K_STAGED] += 1
+    return count[K_STAGED] - count[K_SENT]
 
 
 @njit(cache=True)
@@ -110,7 +113,8 @@ def stage_trap(h):
     for j in range(diag.shape[0]):
         row[C_DIAG + j] = diag[j]
     arresting_gear_line(gear_m, gear_s, row[C_LINE:])
-    count[0] += 1
+    count[K_STAGED] += 1
+    return count[K_STAGED] - count[K_SENT]
 
 
 def rows_to_tracks(rows: np.ndarray, scene: Scene) -> Tracks:
@@ -175,13 +179,13 @@ def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptio
     ring_shm, count_shm = shared_memory.SharedMemory(ring_name), shared_memory.SharedMemory(count_name)
     try:
         ring = np.ndarray((capacity, _ring_columns(scene)), dtype=np.float64, buffer=ring_shm.buf)
-        count = np.ndarray((1,), dtype=np.int64, buffer=count_shm.buf)
+        count = np.ndarray((3,), dtype=np.int64, buffer=count_shm.buf)
         rec = Recording(opts, scene, grpc_url, name="hil")
         ready.set()
         done, dropped, sent_at = 0, 0, time.monotonic()
         while True:
             stopping = stop.wait(POLL_S)
-            n = int(count[0])
+            n = int(count[K_STAGED])
             if not stopping and n - done < capacity // 4 and time.monotonic() - sent_at < FLUSH_S:
                 continue
             sent_at = time.monotonic()
@@ -190,6 +194,7 @@ def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptio
                 rec.event(float(ring[(n - 1) % capacity, C_T]), f"view: {dropped} frames dropped (logger behind)",
                           "WARN")
                 done = n - (capacity - 64)
+                count[K_DROPPED] = dropped
             if n > done:
                 rows = ring[np.arange(done, n) % capacity]
                 done = n
@@ -198,13 +203,14 @@ def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptio
                     rec.send_tracks(rows_to_tracks(part, scene))
                     if part[0, C_PHASE] > 0.5:
                         rec.send_cable_lines(part[:, C_T], part[:, C_LINE:])
+                count[K_SENT] = done
             while True:
                 try:
                     t_s, text, level = events.get_nowait()
                 except queue.Empty:
                     break
                 rec.event(t_s, text, level)
-            if stopping and int(count[0]) == done:
+            if stopping and int(count[K_STAGED]) == done:
                 break
         rec.close()
     finally:
@@ -224,10 +230,12 @@ class LiveView:
         capacity = int(round(RING_S / dt_s))
         cols = _ring_columns(scene)
         self._ring_shm = shared_memory.SharedMemory(create=True, size=capacity * cols * 8)
-        self._count_shm = shared_memory.SharedMemory(create=True, size=8)
+        self._count_shm = shared_memory.SharedMemory(create=True, size=3 * 8)
         self.ring = np.ndarray((capacity, cols), dtype=np.float64, buffer=self._ring_shm.buf)
-        self.count = np.ndarray((1,), dtype=np.int64, buffer=self._count_shm.buf)
-        self.count[0] = 0
+        self.count = np.ndarray((3,), dtype=np.int64, buffer=self._count_shm.buf)
+        self.count[:] = 0
+        self.lossless = False       # set by the loop in lockstep: wait for the logger rather than drop
+        self._high = capacity // 2  # lossless: a lag beyond this waits until the logger is back to a quarter
         # Touch every page now: a fresh shared-memory page faults on its first write, which on the
         # loop's side cost about 3 us a frame (a page every few rows) for the ring's first pass.
         self.ring[:] = 0.0
@@ -255,7 +263,7 @@ class LiveView:
             gear_s = new_ground_state(ground_rom, 0.0, 0.0).gear
             stage_trap(new_handle((*base, np.zeros(13), np.zeros(len(DIAGNOSTICS)), ground_rom.arresting_gear, gear_s),
                                   ()))
-        self.count[0] = 0
+        self.count[:] = 0
 
     def _bind(self, plant, cmd: np.ndarray) -> None:
         base = (self.ring, self.count, plant.truth, cmd, self.timing, plant.obs)
@@ -273,7 +281,17 @@ class LiveView:
         """Stage the frame plant has just stepped with the commands cmd (the same array every frame)."""
         if plant is not self._plant or (plant.phase != self._phase and plant.phase == TRAP):
             self._bind(plant, cmd)
-        self._stage(self._handle)
+        if self._stage(self._handle) > self._high and self.lossless:
+            self._wait_for_logger()
+
+    def _wait_for_logger(self) -> None:
+        """Lockstep: hold the loop until the logger is a quarter of the ring behind (or has died)."""
+        while self.count[K_STAGED] - self.count[K_SENT] > self._high // 2 and self._proc.is_alive():
+            time.sleep(0.002)
+
+    def counters(self) -> dict:
+        """Frames staged and frames the logger dropped (real time only)."""
+        return {"frames_staged": int(self.count[K_STAGED]), "frames_dropped": int(self.count[K_DROPPED])}
 
     def event(self, t_s: float, text: str, level: str = "INFO") -> None:
         self._events.put_nowait((float(t_s), text, level))

@@ -48,6 +48,27 @@ class NeuralScratch(NamedTuple):
     z1: np.ndarray      # (width,)
 
 
+def net_array_errors(arrays: dict, n_in: int, n_out: int) -> list[str]:
+    """What is wrong with a net's arrays (NET_ARRAYS and the envelope x_min, x_max) for n_in inputs
+    and n_out outputs: each array's shape against the GRU's (hidden H from w_hh, head width M from
+    b1), and every value finite, the standard deviations positive. Empty: nothing."""
+    a = {k: np.asarray(v) for k, v in arrays.items()}
+    if a.get("w_hh") is None or a["w_hh"].ndim != 2 or a.get("b1") is None or a["b1"].ndim != 1:
+        return ["w_hh must be a matrix and b1 a vector"]
+    h, m = a["w_hh"].shape[1], a["b1"].shape[0]
+    want = {"w_ih": (3 * h, n_in), "w_hh": (3 * h, h), "b_ih": (3 * h,), "b_hh": (3 * h,), "w1": (m, h + n_in),
+            "b1": (m,), "w2": (n_out, m), "b2": (n_out,), "x_mean": (n_in,), "x_std": (n_in,), "y_mean": (n_out,),
+            "y_std": (n_out,), "x_min": (n_in,), "x_max": (n_in,)}
+    errors = [f"{k} has shape {a[k].shape}; expected {shape}" for k, shape in want.items() if a[k].shape != shape]
+    if errors:
+        return errors
+    errors = [f"{k} holds values that are not finite" for k in want if not np.all(np.isfinite(a[k]))]
+    errors += [f"{k} holds values <= 0" for k in ("x_std", "y_std") if not np.all(a[k] > 0.0)]
+    if np.any(a["x_min"] > a["x_max"]):
+        errors.append("x_min exceeds x_max")
+    return errors
+
+
 def net_from_arrays(arrays: dict) -> NeuralNet:
     """The runtime net of an artifact's arrays (NET_ARRAYS, torch's layout)."""
     a = {k: np.asarray(arrays[k], dtype=np.float64) for k in NET_ARRAYS}

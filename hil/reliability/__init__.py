@@ -1,0 +1,1 @@
+"""Reliability: fuzzing the decoders of outside bytes, fault injection with real processes, the soak."""
