@@ -493,7 +493,7 @@ def cmd_hil(args) -> int:
     view.check()
     viewer = _start_viewer(args)
     out = run_session(cfg, _hil_settings(args), args.link, args.backend, args.rom, opts, say=say, view_opts=view,
-                      grpc_url=viewer.grpc_url if viewer else None)
+                      grpc_url=viewer.grpc_url if viewer else None, expose=args.expose)
     _emit(args, out, _hil_text(out))
     if args.rrd:
         say(f"recording: {args.rrd}")
@@ -620,6 +620,8 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--pilot-mode", choices=("direct", "dlc"),
                    help="with --link pilot: direct (stick to body rates) or dlc (stick to flight-path rate; default: "
                         "hil.toml [pilot] mode)")
+    h.add_argument("--expose", action="store_true", help="allow the link to listen on an address beyond this "
+                   "machine, as hil.toml asks (each one announced with a warning; without it such a run is refused)")
     h.add_argument("--lockstep", action="store_true", help="advance only when the controller answers, as fast as "
                    "both allow (default: paced by the wall clock)")
     h.add_argument("--rate", type=float, default=1000.0, metavar="HZ", help="physics rate (default 1000; must match "

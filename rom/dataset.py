@@ -23,6 +23,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import uuid
 from pathlib import Path
 
@@ -215,9 +216,46 @@ def load_manifest(out_dir: Path) -> dict | None:
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise DatasetError(f"{path}: not a valid manifest ({exc}); the run files are kept: move the manifest "
                            "aside and run again to rebuild it from them") from None
-    if data.get("schema") != MANIFEST_SCHEMA:
-        raise DatasetError(f"{path}: manifest schema {data.get('schema')!r}, this version reads {MANIFEST_SCHEMA!r}")
+    if not isinstance(data, dict) or data.get("schema") != MANIFEST_SCHEMA:
+        found = data.get("schema") if isinstance(data, dict) else type(data).__name__
+        raise DatasetError(f"{path}: manifest schema {found!r}, this version reads {MANIFEST_SCHEMA!r}")
+    problem = _manifest_problem(data)
+    if problem:
+        raise DatasetError(f"{path}: not a valid manifest: {problem}; the run files are kept: move the manifest "
+                           "aside and run again to rebuild it from them")
     return data
+
+
+def _number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _manifest_problem(m: dict) -> str | None:
+    """What is wrong with a manifest's layout (what the dataset tools read), or None."""
+    if not (isinstance(m.get("sweep"), dict) and isinstance(m["sweep"].get("name"), str)):
+        return "'sweep' must be a table with a 'name'"
+    if not isinstance(m.get("model_hash"), str) or not isinstance(m.get("code_version"), str):
+        return "'model_hash' and 'code_version' must be texts"
+    ranges = m.get("ranges")
+    if not isinstance(ranges, dict) or not all(
+            isinstance(r, dict) and all(isinstance(v, list) and len(v) == 2 and all(map(_number, v)) for v in r.values())
+            for r in ranges.values()):
+        return "'ranges' must map each kind to conditions of [low, high] numbers"
+    runs = m.get("runs")
+    if not isinstance(runs, dict):
+        return "'runs' must be a table"
+    for rid, r in runs.items():
+        if not RUN_ID.fullmatch(rid) or not isinstance(r, dict) or r.get("run_id") != rid:
+            return f"run {rid!r}: not a sweep's run name (kind-NNNN) with its entry"
+        if r.get("status") not in ("pending", "done", "failed") or not isinstance(r.get("kind"), str):
+            return f"run {rid!r}: 'status' must be pending, done or failed and 'kind' a text"
+        if not isinstance(r.get("conditions"), dict) or not all(map(_number, r["conditions"].values())):
+            return f"run {rid!r}: 'conditions' must map names to numbers"
+        if not all(r.get(k) is None or isinstance(r[k], str) for k in ("error", "checksum")):
+            return f"run {rid!r}: 'error' and 'checksum' must be texts or null"
+        if not all(r.get(k) is None or _number(r[k]) for k in ("wall_s", "energy_balance_error")):
+            return f"run {rid!r}: 'wall_s' and 'energy_balance_error' must be numbers or null"
+    return None
 
 
 def write_index(out_dir: Path, run_ids: list[str]) -> Path:
@@ -233,7 +271,16 @@ def write_index(out_dir: Path, run_ids: list[str]) -> Path:
     return path
 
 
+RUN_ID = re.compile(r"[a-z_]+-[0-9]{4,}")  # what sweeps name runs (hil/datagen/sweep.py): kind-NNNN
+
+
 def run_file(out_dir: Path, run_id: str) -> Path:
+    """The run's file in a dataset directory. run_id comes from a manifest or index someone may
+    have handed over: a name that is not a sweep's run name (a path, '..') is refused, so that no
+    run is read or written outside out_dir/runs."""
+    if not isinstance(run_id, str) or not RUN_ID.fullmatch(run_id):
+        raise DatasetError(f"{Path(out_dir)}: run id {run_id!r} is not a sweep's run name (kind-NNNN); a dataset "
+                           "names no file outside its runs/ directory")
     return Path(out_dir) / "runs" / f"{run_id}.h5"
 
 

@@ -129,8 +129,6 @@ class ManualControlInput(_Stick):
         self.s = settings
         self.conn = mavutil.mavlink_connection(f"udpin:{settings['mavlink_host']}:{settings['mavlink_port']}",
                                                source_system=1, source_component=200)
-        if settings["mavlink_host"] != "127.0.0.1":
-            say(f"WARNING: the pilot's MAVLink input listens on {settings['mavlink_host']}, not only on this machine")
 
     def poll(self) -> None:
         while True:

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..airframe.model import build_airframe
 from ..config import Config, ConfigError
+from .exposure import check_exposure
 from .loop import HilOptions, run_hil
 from .scheduler import empty_loop
 
@@ -49,9 +50,12 @@ def open_link(kind: str, cfg: Config, settings: dict, base_dir: Path | None = No
 
 
 def run_session(cfg: Config, settings: dict, link_kind: str, backend: str, rom_path: str | None, opts: HilOptions,
-                say=print, base_dir: Path | None = None, view_opts=None, grpc_url: str | None = None) -> dict:
+                say=print, base_dir: Path | None = None, view_opts=None, grpc_url: str | None = None,
+                expose: bool = False) -> dict:
     """view_opts: hil.view.recording.ViewOptions (the run recorded live), with a started viewer's
-    grpc_url for --view and --web."""
+    grpc_url for --view and --web; expose: allow the link to listen beyond this machine
+    (hil/runtime/exposure.py)."""
+    check_exposure(settings, link_kind, expose, say)
     rom = None
     if backend == "rom":
         from ..roms import load_rom
