@@ -295,6 +295,8 @@ def cmd_bench(args) -> int:
         return _bench_hil(args)
     if args.name == "view":
         return _bench_view(args)
+    if args.name == "soak":
+        return _bench_soak(args)
     cfg = _load(args)
     run_approach(cfg)  # compile and warm up
     rtf, step_us = [], []
@@ -486,8 +488,10 @@ def cmd_hil(args) -> int:
     from .runtime.session import run_session
 
     cfg = _load(args)
+    if args.repeat and args.duration is None:
+        raise ConfigError("--repeat: give --duration S too (the scenario is flown again until then)")
     opts = HilOptions(lockstep=args.lockstep, rate_hz=args.rate, duration_s=args.duration, priority=args.realtime_priority,
-                      cpu=args.cpu, dump_path=args.dump)
+                      cpu=args.cpu, dump_path=args.dump, repeat=args.repeat)
     say = lambda m: print(m, file=sys.stderr)  # noqa: E731
     view = _view_options(args)
     view.check()
@@ -562,6 +566,22 @@ def _bench_view(args) -> int:
     return 0
 
 
+def _bench_soak(args) -> int:
+    from .reliability.soak import run_soak
+
+    seconds = 1800.0 if args.seconds is None else args.seconds
+    out = run_soak(seconds, args.lockstep, args.hil_file, say=lambda m: print(m, file=sys.stderr))
+    lines = [f"soak, {seconds:g} s {'in lockstep' if args.lockstep else 'at 1 kHz'} against the external controller "
+             f"over Zenoh ({out['runs']} scenarios): rss {out['rss_mb_start']:.0f} -> {out['rss_mb_end']:.0f} MB, fds "
+             f"{out['fds_start']} -> {out['fds_end']}, {out['overruns']} overruns, drift {out['drift_ms_end']} ms"]
+    for w in out["windows"]:
+        lines.append(f"  {w['from_s']:6.0f} s: {w['frames']} frames, {w['overruns']} overruns, compute p50 "
+                     f"{w['compute_us_p50']:.1f} us, p99 {w['compute_us_p99']:.1f} us, lateness p99 "
+                     f"{w['lateness_us_p99']:.1f} us, rss {w['rss_mb']:.0f} MB, fds {w['fds']}, drift {w['drift_ms']:.1f} ms")
+    _emit(args, out, "\n".join(lines))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="tailhook", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -620,6 +640,8 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--pilot-mode", choices=("direct", "dlc"),
                    help="with --link pilot: direct (stick to body rates) or dlc (stick to flight-path rate; default: "
                         "hil.toml [pilot] mode)")
+    h.add_argument("--repeat", action="store_true", help="fly the scenario again each time it ends, until --duration "
+                   "(long rehearsals, soaks)")
     h.add_argument("--expose", action="store_true", help="allow the link to listen on an address beyond this "
                    "machine, as hil.toml asks (each one announced with a warning; without it such a run is refused)")
     h.add_argument("--lockstep", action="store_true", help="advance only when the controller answers, as fast as "
@@ -655,11 +677,13 @@ def build_parser() -> argparse.ArgumentParser:
                        "fullorder (FEM step time against OpenSeesPy), datagen (runs per hour, 1 and 2 workers), "
                        "rom (one frame of all ground ROMs; speed-up against the full-order trap), hil (the real-time loop's "
                        "timing with the Zenoh link and the external controller), view (what the live rerun view adds to the loop's "
-                       "compute)")
-    b.add_argument("name", metavar="NAME", choices=("approach", "fullorder", "datagen", "rom", "hil", "view"),
-                   help="approach, fullorder, datagen, rom, hil or view")
-    b.add_argument("--seconds", type=float, default=None, metavar="S", help="hil, view: seconds at the real-time rate "
-                   "(default 60 for hil, 10 for view)")
+                       "compute), soak (the loop for --seconds, default 1800, against the external controller: memory, "
+                       "descriptors, overruns, timing and drift per 5-minute window)")
+    b.add_argument("name", metavar="NAME", choices=("approach", "fullorder", "datagen", "rom", "hil", "view", "soak"),
+                   help="approach, fullorder, datagen, rom, hil, view or soak")
+    b.add_argument("--lockstep", action="store_true", help="soak: the loop in lockstep (default: paced at 1 kHz)")
+    b.add_argument("--seconds", type=float, default=None, metavar="S", help="hil, view, soak: seconds at the real-time "
+                   "rate (default 60 for hil, 10 for view, 1800 for soak)")
     b.add_argument("--hil-file", metavar="FILE", help="hil: HIL settings TOML (default: the shipped hil.toml)")
     b.add_argument("--rom", metavar="FILE", help="rom: the artifact (default: the shipped one)")
     b.add_argument("--repeats", type=int, default=5, metavar="N", help="timed repeats after a warm-up (default 5)")

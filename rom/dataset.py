@@ -15,7 +15,10 @@ wrench on the airframe, or the cable's pull on the throat); `diagnostics`; `ener
 model's x0, dof and mass) at the snapshot interval.
 
 Every write goes to a temporary name beside the target and is renamed into place once complete, so a
-killed writer leaves either the whole run or nothing.
+killed writer leaves either the whole run or nothing. The HDF5 files are made in memory and written
+as bytes: HDF5 itself never meets a failing write (on a full disk libhdf5 raised from its destructors
+and then crashed the process), and a write that fails is a DatasetWriteError naming the file, with
+the temporary file removed.
 """
 
 from __future__ import annotations
@@ -41,6 +44,11 @@ class DatasetError(ValueError):
     """A dataset file that cannot be used: names the file and what is wrong."""
 
 
+class DatasetWriteError(DatasetError):
+    """A dataset file that could not be written (a full disk, a quota, an I/O error): names the file.
+    The run is not at fault: a sweep stops and leaves it to run again."""
+
+
 def tmp_beside(path: Path) -> Path:
     return path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
 
@@ -56,12 +64,34 @@ def replace_atomic(tmp: Path, path: Path) -> None:
         os.close(fd)
 
 
-def write_json_atomic(path: Path, data: dict) -> None:
+def write_bytes_atomic(path: Path, data) -> None:
+    """data (bytes) into path through a temporary file beside it, renamed into place once written and
+    synced; DatasetWriteError naming path if that fails (the temporary file removed)."""
+    path = Path(path)
     tmp = tmp_beside(path)
-    with open(tmp, "w") as fh:
-        json.dump(data, fh, indent=1, sort_keys=True)
+    try:
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        replace_atomic(tmp, path)
+    except OSError as exc:
+        raise DatasetWriteError(f"{path}: could not be written ({exc.strerror or exc})") from None
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _h5_image(build) -> bytes:
+    """The bytes of an HDF5 file made in memory by build(fh)."""
+    with h5py.File(f"mem-{uuid.uuid4().hex}.h5", "w", driver="core", backing_store=False) as fh:
+        build(fh)
         fh.flush()
-    replace_atomic(tmp, path)
+        return fh.id.get_file_image()
+
+
+def write_json_atomic(path: Path, data: dict) -> None:
+    write_bytes_atomic(path, json.dumps(data, indent=1, sort_keys=True).encode())
 
 
 def _attr_text(value) -> str:
@@ -109,33 +139,32 @@ def write_run(path: Path, run_id: str, attrs: dict, conditions: dict, arrays: di
     column names); links: name -> name of an array it shows again (a hard link)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = tmp_beside(path)
-    try:
-        with h5py.File(tmp, "w") as fh:
-            fh.attrs["schema"] = DATASET_SCHEMA
-            g = fh.create_group(run_id)
-            for key, value in attrs.items():
-                g.attrs[key] = value
-            g.attrs["schema"] = DATASET_SCHEMA
-            c = g.create_group("conditions")
-            for key, value in conditions.items():
-                c.attrs[key] = value
-            for name, value in arrays.items():
-                data, columns = value if isinstance(value, tuple) else (value, None)
-                data = np.asarray(data)
-                opts = {"compression": "gzip", "compression_opts": 4, "shuffle": True} if (
-                    data.size >= COMPRESS_MIN_SIZE) else {}
-                ds = g.create_dataset(name, data=data, **opts)
-                if columns is not None:
-                    ds.attrs["columns"] = list(columns)
-            for name, target in links.items():
-                g[name] = g[target]
-            checksum = group_checksum(g)
-            g.attrs["checksum"] = checksum
-        replace_atomic(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    checksum = None
+
+    def build(fh):
+        nonlocal checksum
+        fh.attrs["schema"] = DATASET_SCHEMA
+        g = fh.create_group(run_id)
+        for key, value in attrs.items():
+            g.attrs[key] = value
+        g.attrs["schema"] = DATASET_SCHEMA
+        c = g.create_group("conditions")
+        for key, value in conditions.items():
+            c.attrs[key] = value
+        for name, value in arrays.items():
+            data, columns = value if isinstance(value, tuple) else (value, None)
+            data = np.asarray(data)
+            opts = {"compression": "gzip", "compression_opts": 4, "shuffle": True} if (
+                data.size >= COMPRESS_MIN_SIZE) else {}
+            ds = g.create_dataset(name, data=data, **opts)
+            if columns is not None:
+                ds.attrs["columns"] = list(columns)
+        for name, target in links.items():
+            g[name] = g[target]
+        checksum = group_checksum(g)
+        g.attrs["checksum"] = checksum
+
+    write_bytes_atomic(path, _h5_image(build))
     return checksum
 
 
@@ -261,13 +290,14 @@ def _manifest_problem(m: dict) -> str | None:
 def write_index(out_dir: Path, run_ids: list[str]) -> Path:
     """dataset.h5: /runs/<run_id> external links to each run's group (atomic)."""
     path = Path(out_dir) / "dataset.h5"
-    tmp = tmp_beside(path)
-    with h5py.File(tmp, "w") as fh:
+
+    def build(fh):
         fh.attrs["schema"] = DATASET_SCHEMA
         g = fh.create_group("runs")
         for rid in sorted(run_ids):
             g[rid] = h5py.ExternalLink(f"runs/{rid}.h5", f"/{rid}")
-    replace_atomic(tmp, path)
+
+    write_bytes_atomic(path, _h5_image(build))
     return path
 
 

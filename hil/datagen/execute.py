@@ -5,7 +5,10 @@ the manifest, updated after every finished run. A rerun of the same command chec
 run files that verify are kept (and entered in the manifest if the client died before it could),
 corrupt or truncated ones are reported and run again, failed runs stay failed unless
 `retry_failed`, and only the rest are run. With a Dask cluster the workers must see --out (a shared
-filesystem).
+filesystem). A local worker process that dies (killed, out of memory) takes the pool down with it:
+the runs it held are run again in new worker processes (a run whose worker dies WORKER_DEATHS_MAX
+times is recorded failed). A file that cannot be written (a full disk) stops the sweep with an error
+naming it; the runs not written stay pending, for the same command once there is space.
 """
 
 from __future__ import annotations
@@ -16,17 +19,19 @@ import os
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-from rom.dataset import (MANIFEST_SCHEMA, DatasetError, load_manifest, manifest_path, run_file, verify_run,
-                         write_index, write_json_atomic, write_run)
+from rom.dataset import (MANIFEST_SCHEMA, DatasetError, DatasetWriteError, load_manifest, manifest_path, run_file,
+                         verify_run, write_index, write_json_atomic, write_run)
 
 from ..config import Config, ConfigError
 from .cases import check_cases, run_case
 from .sweep import Sweep
 
 _SOURCE_DIRS = ("fullorder", "hil", "rom")
+WORKER_DEATHS_MAX = 3  # a run held by a local worker process that died this many times is recorded failed
 
 
 def code_version() -> str:
@@ -155,40 +160,64 @@ def run_sweep(sweep: Sweep, cfg: Config, out_dir: str | Path, workers: int = 1, 
         if entry["status"] == "failed":
             bar.bar.write(f"datagen: {entry['run_id']} failed: {entry['error']}", file=sys.stderr)
 
+    failing = False
     try:
         if todo:
             if scheduler:
                 _run_dask(scheduler, cfg, todo, sweep.settings, str(out), meta, record)
             else:
-                _run_local(workers, cfg, todo, sweep.settings, str(out), meta, record)
+                _run_local(workers, cfg, todo, sweep.settings, str(out), meta, record,
+                           say=lambda msg: bar.bar.write(msg, file=sys.stderr))
+    except BaseException:
+        failing = True
+        raise
     finally:
         bar.close()
-        write_index(out, [rid for rid, r in man["runs"].items() if r["status"] == "done"])
+        try:
+            write_index(out, [rid for rid, r in man["runs"].items() if r["status"] == "done"])
+        except DatasetWriteError:
+            if not failing:  # else the first error is the one to report (the index is made again on resume)
+                raise
     return man
 
 
-def _run_local(workers: int, cfg, todo, settings, out, meta, record) -> None:
+def _run_local(workers: int, cfg, todo, settings, out, meta, record, say=print) -> None:
     if workers < 1:
         raise ConfigError(f"--workers {workers}: give 1 or more")
-    pool = ProcessPoolExecutor(max_workers=workers)
-    try:
-        pending = {pool.submit(execute_case, cfg, case, settings, out, meta): case for case in todo}
-        while pending:
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                case = pending.pop(fut)
-                record(_entry_of(fut, case))
-    except BaseException:  # interrupted: stop the workers now; a run they were writing is discarded whole
-        for proc in list(getattr(pool, "_processes", {}).values()):
-            proc.terminate()
-        pool.shutdown(wait=False, cancel_futures=True)
-        raise
-    pool.shutdown()
+    deaths: dict[str, int] = {}
+    while todo:
+        again = []  # the runs a worker process that died held: the pool is broken, they go to a new one
+        pool = ProcessPoolExecutor(max_workers=workers)
+        try:
+            pending = {pool.submit(execute_case, cfg, case, settings, out, meta): case for case in todo}
+            while pending:
+                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    case = pending.pop(fut)
+                    if isinstance(fut.exception(), BrokenProcessPool):
+                        deaths[case["run_id"]] = deaths.get(case["run_id"], 0) + 1
+                        if deaths[case["run_id"]] < WORKER_DEATHS_MAX:
+                            again.append(case)
+                            continue
+                    record(_entry_of(fut, case))
+        except BaseException:  # interrupted: stop the workers now; a run they were writing is discarded whole
+            for proc in list(getattr(pool, "_processes", {}).values()):
+                proc.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
+        if again:
+            say(f"datagen: a worker process died; running {', '.join(c['run_id'] for c in again)} again in new "
+                "worker processes")
+        todo = again
 
 
 def _entry_of(fut, case: dict) -> dict:
     try:
         return fut.result()
+    except DatasetWriteError as exc:  # the disk's fault, not the run's: stop; the run stays pending
+        raise DatasetWriteError(f"{exc}; the sweep stopped: make space and run the same command again (the runs "
+                                "not written are run then)") from None
     except Exception as exc:  # the worker itself died or raised: the run is failed, the sweep goes on
         return {"run_id": case["run_id"], "kind": case["kind"], "conditions": case["conditions"],
                 "status": "failed", "error": f"worker: {type(exc).__name__}: {exc}", "checksum": None, "wall_s": None}

@@ -3,8 +3,12 @@
 
 In: servo packets, little-endian, `<HHI16H` (magic 18458, 40 bytes) or `<HHI32H` (magic 29569,
 72 bytes, SERVO_32_ENABLE): magic, requested frame rate, frame counter, PWM [µs]. A counter lower
-than the last means SITL restarted (counted, an event; the counter starts again); the same counter
-again is a duplicate (ignored). PWM is mapped to the commands through [ardupilot]'s mapping; a
+than the last means SITL restarted (counted; the counter starts again), unless it comes from the same
+client within RESTART_GAP_S of the last packet taken: then it is a datagram overtaken on the way
+(UDP reorders), and its controls, older than those taken, are ignored (counted late); the same counter
+again is a duplicate: its controls are ignored, but it means the client did not get the answer (a
+datagram lost), so the state is sent again at the next link frame (in lockstep, when the loop sends
+the frame it waits on again). PWM is mapped to the commands through [ardupilot]'s mapping; a
 mapped channel outside its PWM range (widened by PWM_SLACK) rejects the packet.
 Out: one JSON object per datagram, framed by newlines, to the address of the last servo packet:
 timestamp [s], imu.gyro [rad/s], imu.accel_body [m/s^2, specific force], position [m NED],
@@ -30,6 +34,7 @@ MAGIC_16, MAGIC_32 = 18458, 29569
 FORMATS = {MAGIC_16: struct.Struct("<HHI16H"), MAGIC_32: struct.Struct("<HHI32H")}
 PWM_SLACK = 200.0  # µs beyond a mapped channel's range still read (and the command clipped)
 MAPPED = ("elevator", "aileron", "rudder", "flap", "throttle")
+RESTART_GAP_S = 0.5  # a lower counter sooner than this after the last packet taken, from the same client: late
 
 
 class PacketError(ValueError):
@@ -64,12 +69,15 @@ class ArduPilotLink:
         self.peer = None
         self.frame_count = -1
         self.fresh = False          # a new servo packet since the last answer
+        self.again = False          # a duplicate since the last answer: the client lost it, answer again
         self.last: tuple[np.ndarray, int] | None = None
         self.accepted = 0
         self.rejected: Counter = Counter()
         self.first_error: str | None = None
         self.resets = 0
         self.duplicates = 0
+        self.late = 0
+        self.taken_ns = 0            # when the last packet was taken
 
     def _reject(self, reason: str, detail: str) -> None:
         self.rejected[reason] += 1
@@ -91,16 +99,21 @@ class ArduPilotLink:
         if np.any(p < lo_pwm - PWM_SLACK) or np.any(p > hi_pwm + PWM_SLACK):
             self._reject("out of range", f"PWM {p.tolist()} on channels {(ch + 1).tolist()}")
             return
+        now = time.monotonic_ns()
         if count < self.frame_count:
+            if addr == self.peer and now - self.taken_ns < RESTART_GAP_S * 1e9:
+                self.late += 1
+                return
             self.resets += 1
         elif count == self.frame_count:
             self.duplicates += 1
+            self.peer, self.again = addr, True
             return
         self.frame_count, self.peer = count, addr
         frac = (p - lo_pwm) / (hi_pwm - lo_pwm)
         cmd = np.clip(self.maps[:, 3] + frac * (self.maps[:, 4] - self.maps[:, 3]), self.lo, self.hi)
         self.accepted += 1
-        self.last, self.fresh = (cmd, time.monotonic_ns()), True
+        self.last, self.fresh, self.taken_ns = (cmd, now), True, now
 
     def _drain(self) -> None:
         while True:
@@ -122,7 +135,7 @@ class ArduPilotLink:
         return poll_until(self._answer, timeout_s)
 
     def send(self, k: int, plant, imu, gps, state_due: bool, link_due: bool) -> None:
-        if not link_due or self.peer is None or not self.fresh:
+        if not link_due or self.peer is None or not (self.fresh or self.again):
             return
         tr, t = plant.truth, TRUTH
         accel = imu[0:3] if imu is not None else tr[t["fx_mps2"]:t["fx_mps2"] + 3]
@@ -137,7 +150,7 @@ class ArduPilotLink:
                # observation, for a client that flies the approach, and the run's phase.
                "tailhook": {"phase": plant.phase, "obs": plant.obs.tolist()}}
         self.sock.sendto(b"\n" + orjson.dumps(obj) + b"\n", self.peer)
-        self.fresh = False
+        self.fresh = self.again = False
 
     def timing(self, report: dict) -> None:
         pass
@@ -146,7 +159,8 @@ class ArduPilotLink:
         pass
 
     def counters(self) -> dict:
-        return {"controls": {"accepted": self.accepted, "rejected": dict(self.rejected), "first_error": self.first_error},
+        return {"controls": {"accepted": self.accepted, "late": self.late, "rejected": dict(self.rejected),
+                             "first_error": self.first_error},
                 "resets": self.resets, "duplicates": self.duplicates}
 
     def close(self) -> None:

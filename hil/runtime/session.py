@@ -83,12 +83,12 @@ def run_session(cfg: Config, settings: dict, link_kind: str, backend: str, rom_p
     return out
 
 
-def _reference_fc(link: str, settings_path: str | None) -> "subprocess.Popen":
+def _reference_fc(link: str, settings_path: str | None, max_s: float = 900.0) -> "subprocess.Popen":
     import subprocess
     import sys
 
     tool = Path(__file__).resolve().parents[2] / "tools" / "reference_fc.py"
-    cmd = [sys.executable, str(tool), "--link", link, "--max-s", "900"]
+    cmd = [sys.executable, str(tool), "--link", link, "--max-s", str(max_s)]
     if settings_path:
         cmd += ["--hil-file", str(settings_path)]
     return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

@@ -295,9 +295,45 @@ class Recording:
         return new
 
     def close(self) -> None:
-        """Flush every sink; the .rrd file takes its name only now."""
-        self.rec.flush()
-        self.rec.disconnect()
+        """Flush every sink; the .rrd file takes its name only now, and only whole (rerun's footer at
+        its end). A file rerun could not write (a full disk) is removed: ViewError naming it."""
+        error = None
+        try:
+            self.rec.flush()
+        except RuntimeError as exc:  # a sink failed (rerun's writer thread logs why)
+            error = exc
+        try:
+            self.rec.disconnect()  # closes the file, writing its footer
+        except RuntimeError as exc:
+            error = error or exc
         if self._tmp is not None:
+            if not _rrd_whole(self._tmp):
+                why, free = error or "the file ends before its footer", _free_bytes(self._tmp.parent)
+                self._tmp.unlink(missing_ok=True)
+                raise ViewError(f"--rrd {self.opts.rrd}: the recording could not be written ({why}; {free} bytes "
+                                "were free on its filesystem); nothing was left under that name") from None
             os.replace(self._tmp, self.opts.rrd)
+        if error is not None:
+            raise error
+
+
+RRD_FOOTER = b"RRF2FOOT"  # how rerun 0.41 ends a whole .rrd file (then a 4-byte version)
+
+
+def _rrd_whole(path: Path) -> bool:
+    try:
+        with open(path, "rb") as fh:
+            fh.seek(0, os.SEEK_END)
+            fh.seek(max(0, fh.tell() - 16))
+            return RRD_FOOTER in fh.read()
+    except OSError:
+        return False
+
+
+def _free_bytes(directory: Path) -> int:
+    try:
+        st = os.statvfs(directory)
+    except OSError:
+        return -1
+    return st.f_bavail * st.f_frsize
 
