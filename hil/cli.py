@@ -15,6 +15,7 @@ from rom.artifact import ArtifactError
 from rom.dataset import DatasetError
 
 from .config import SECTIONS, Config, ConfigError, load_config
+from .view.recording import ViewError
 
 
 def _config_args(p: argparse.ArgumentParser) -> None:
@@ -499,6 +500,9 @@ def cmd_hil(args) -> int:
     out = run_session(cfg, _hil_settings(args), args.link, args.backend, args.rom, opts, say=say, view_opts=view,
                       grpc_url=viewer.grpc_url if viewer else None, expose=args.expose)
     _emit(args, out, _hil_text(out))
+    if "error" in out.get("view", {}):
+        say(f"tailhook: view error: {out['view']['error']}")
+        return 2
     if args.rrd:
         say(f"recording: {args.rrd}")
     if viewer is not None:
@@ -714,6 +718,9 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     try:
         return args.run(args)
+    except ViewError as exc:
+        print(f"tailhook: view error: {exc}", file=sys.stderr)
+        return 2
     except ConfigError as exc:
         print(f"tailhook: configuration error: {exc}", file=sys.stderr)
         return 2

@@ -52,15 +52,10 @@ def test_sigterm_to_a_hil_run_recording_an_rrd(tmp_path):
     _survives("sigterm", tmp_path)
 
 
-@pytest.mark.xfail(strict=True, reason="the view's logger process (hil/view/live.py) dies on the group's SIGTERM "
-                   "before it closes the recording (the .rrd is left as .partial), and one killed while it waits on "
-                   "its stop Event makes LiveView.close()'s Event.set() wait for ever (no summary)")
 def test_sigterm_to_the_process_group_of_a_hil_run(tmp_path):
     _survives("sigterm_group", tmp_path)
 
 
-@pytest.mark.xfail(strict=True, reason="the logger process's failure to write the .rrd is not seen by `tailhook hil` "
-                   "(hil/view/live.py, hil/cli.py): it exits 0 and says 'recording: FILE'")
 def test_the_disk_full_under_a_hil_run_rrd(tmp_path):
     _survives("disk_full_hil_rrd", tmp_path)
 

@@ -72,12 +72,20 @@ def run_session(cfg: Config, settings: dict, link_kind: str, backend: str, rom_p
         view = LiveView(view_opts, Scene.from_config(cfg), cfg.scenario["approach"]["dt_s"], grpc_url,
                         ground_rom=None if rom is None else rom.model)
     link = open_link(link_kind, cfg, settings, base_dir, say=say, view=view)
+    view_error = None
     try:
         out = run_hil(cfg, settings, link, rom, opts, say=say, view=view)
     finally:
         link.close()
         if view is not None:
-            view.close()
+            from ..view.recording import ViewError
+
+            try:
+                view.close()
+            except ViewError as exc:  # the run's summary still stands: the error goes into it
+                view_error = str(exc)
+    if view_error is not None:
+        out["view"]["error"] = view_error
     if link_kind == "pilot":
         out["debrief"] = link.debriefs
     return out

@@ -17,8 +17,11 @@ import math
 import multiprocessing as mp
 import os
 import queue
+import signal
+import tempfile
 import time
 from multiprocessing import shared_memory
+from pathlib import Path
 
 import numpy as np
 from numba import njit
@@ -32,7 +35,7 @@ from ..control.interface import (N_CMD, N_OBS, OBS_AIM_HEIGHT, OBS_ALPHA, OBS_CL
                                  OBS_LATERAL, OBS_RANGE, OBS_RANGE_RATE)
 from ..frames import dcm_to_quat, quat_to_dcm
 from ..runtime.plant import N_TRUTH, TRAP, TRUTH
-from .recording import Recording, ViewOptions
+from .recording import Recording, ViewError, ViewOptions
 from .scene import Scene
 from .tracks import DEG, Tracks, cue_series
 
@@ -45,7 +48,9 @@ C_DIAG = C_CMD + N_CMD
 C_OBS = C_DIAG + len(DIAGNOSTICS)
 C_TIMING = C_OBS + N_OBS
 C_LINE = C_TIMING + 2
-K_STAGED, K_SENT, K_DROPPED = range(3)   # the shared counters
+# The shared control block (int64): frames staged, frames sent, frames dropped; the loop's stop
+# request and the logger's ready flag (plain memory: no lock or semaphore a killed process could hold).
+K_STAGED, K_SENT, K_DROPPED, K_STOP, K_READY = range(5)
 _Q = TRUTH["qw"]
 
 
@@ -171,20 +176,26 @@ def _ring_columns(scene: Scene) -> int:
 
 
 def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptions, scene: Scene,
-                 grpc_url: str | None, stop, events, ready) -> None:
+                 grpc_url: str | None, events, error_path: str) -> None:
     """The logger process: every FLUSH_S, the rows staged since the last batch into the recording.
     It and its threads (rerun's batcher and sinks, started after this) run under SCHED_IDLE, so
-    that they take a core only when the loop and the flight controller leave it idle."""
+    that they take a core only when the loop and the flight controller leave it idle. It ignores
+    SIGINT and SIGTERM (a signal to the run's process group stops the loop, which then stops it in
+    order), finishes when the loop asks or dies, and leaves what went wrong in error_path."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     _idle_priority()
+    parent = os.getppid()
     ring_shm, count_shm = shared_memory.SharedMemory(ring_name), shared_memory.SharedMemory(count_name)
     try:
         ring = np.ndarray((capacity, _ring_columns(scene)), dtype=np.float64, buffer=ring_shm.buf)
-        count = np.ndarray((3,), dtype=np.int64, buffer=count_shm.buf)
+        count = np.ndarray((5,), dtype=np.int64, buffer=count_shm.buf)
         rec = Recording(opts, scene, grpc_url, name="hil")
-        ready.set()
+        count[K_READY] = 1
         done, dropped, sent_at = 0, 0, time.monotonic()
         while True:
-            stopping = stop.wait(POLL_S)
+            time.sleep(POLL_S)
+            stopping = bool(count[K_STOP]) or os.getppid() != parent
             n = int(count[K_STAGED])
             if not stopping and n - done < capacity // 4 and time.monotonic() - sent_at < FLUSH_S:
                 continue
@@ -213,6 +224,9 @@ def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptio
             if stopping and int(count[K_STAGED]) == done:
                 break
         rec.close()
+    except Exception as exc:  # noqa: BLE001 -- whatever stopped the recording is the loop's to report
+        Path(error_path).write_text(str(exc) if isinstance(exc, ViewError) else f"{type(exc).__name__}: {exc}")
+        raise SystemExit(1) from None
     finally:
         del ring, count
         ring_shm.close()
@@ -230,9 +244,9 @@ class LiveView:
         capacity = int(round(RING_S / dt_s))
         cols = _ring_columns(scene)
         self._ring_shm = shared_memory.SharedMemory(create=True, size=capacity * cols * 8)
-        self._count_shm = shared_memory.SharedMemory(create=True, size=3 * 8)
+        self._count_shm = shared_memory.SharedMemory(create=True, size=5 * 8)
         self.ring = np.ndarray((capacity, cols), dtype=np.float64, buffer=self._ring_shm.buf)
-        self.count = np.ndarray((3,), dtype=np.int64, buffer=self._count_shm.buf)
+        self.count = np.ndarray((5,), dtype=np.int64, buffer=self._count_shm.buf)
         self.count[:] = 0
         self.lossless = False       # set by the loop in lockstep: wait for the logger rather than drop
         self._high = capacity // 2  # lossless: a lag beyond this waits until the logger is back to a quarter
@@ -240,19 +254,22 @@ class LiveView:
         # loop's side cost about 3 us a frame (a page every few rows) for the ring's first pass.
         self.ring[:] = 0.0
         self.timing = np.zeros(2)   # the previous frame's compute and lateness [us], set by the loop
+        self._warm_up(ground_rom)   # before the logger starts: it never sees the warm-up's rows
         ctx = mp.get_context("spawn")
-        self._stop, self._events, ready = ctx.Event(), ctx.Queue(), ctx.Event()
+        self._events = ctx.Queue()
+        fd, self._error_path = tempfile.mkstemp(prefix="tailhook-view-", suffix=".err")
+        os.close(fd)
         self._proc = ctx.Process(target=_logger_main, name="tailhook-view", daemon=True,
                                  args=(self._ring_shm.name, self._count_shm.name, capacity, opts, scene,
-                                       grpc_url, self._stop, self._events, ready))
+                                       grpc_url, self._events, self._error_path))
         self._proc.start()
         t_end = time.monotonic() + 120.0
-        while not ready.wait(0.1):
+        while not self.count[K_READY]:
+            time.sleep(0.05)
             if not self._proc.is_alive() or time.monotonic() > t_end:
-                self.close()
-                raise RuntimeError(f"the view's logger process did not start (exit code {self._proc.exitcode})")
+                self.close()  # raises the logger's error
+                raise ViewError(f"the view's logger process did not start (exit code {self._proc.exitcode})")
         self._plant, self._phase, self._stage, self._handle = None, None, None, None
-        self._warm_up(ground_rom)
 
     def _warm_up(self, ground_rom) -> None:
         """Compile (or load) the staging kernels and their handles before any clock starts."""
@@ -297,11 +314,19 @@ class LiveView:
         self._events.put_nowait((float(t_s), text, level))
 
     def close(self) -> None:
-        self._stop.set()
+        """Stop the logger once it has sent everything; ViewError if the recording failed."""
+        self.count[K_STOP] = 1
         self._proc.join(timeout=120.0)
         if self._proc.is_alive():
             self._proc.kill()
+            self._proc.join()
+        self._events.cancel_join_thread()  # a dead logger leaves the queue's pipe unread: never wait on it
+        self._events.close()
+        error = Path(self._error_path).read_text()
+        os.unlink(self._error_path)
         del self.ring, self.count
         for shm in (self._ring_shm, self._count_shm):
             shm.close()
             shm.unlink()
+        if error or self._proc.exitcode != 0:
+            raise ViewError(error or f"the live view's logger exited with {self._proc.exitcode}")
