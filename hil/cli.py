@@ -541,6 +541,17 @@ def cmd_fuzz(args) -> int:
     return 1 if out["crashes"] else 0
 
 
+def cmd_faults(args) -> int:
+    from .reliability.faults import run_faults
+
+    out = run_faults(Path(args.out), args.names or None, say=lambda m: print(m, file=sys.stderr))
+    rows = [f"  {r['name']:<22} {'survived' if r['survived'] else 'NOT SURVIVED'}"
+            f"{', DATA LOST' if r['data_lost'] else ''}  {r['wall_s']:6.1f} s  {r['detail']}" for r in out["faults"]]
+    _emit(args, out, "\n".join([f"faults survived: {out['survived']} of {out['tried']}; with data lost: "
+                                 f"{out['data_lost']}", *rows]))
+    return 0 if out["survived"] == out["tried"] and not out["data_lost"] else 1
+
+
 def cmd_report(args) -> int:
     from .report import write_report
 
@@ -677,6 +688,11 @@ def build_parser() -> argparse.ArgumentParser:
     fz.add_argument("--target", action="append", metavar="NAME", help="only this decoder (repeatable)")
     fz.add_argument("--crashes", metavar="DIR", help="where a crashing input is written (default: the temp directory)")
     fz.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    fa = sub.add_parser("faults", help="fault injection with real processes (controller killed, link stalled, UDP loss "
+                        "and reordering, workers killed, disk full, SIGTERM): faults survived and data lost")
+    fa.add_argument("names", nargs="*", metavar="FAULT", help="faults to run (default: all)")
+    fa.add_argument("--out", default="faults_out", metavar="DIR", help="working directory (default faults_out)")
+    fa.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     b = sub.add_parser("bench", help="benchmarks: approach (real-time factor of the batch approach), "
                        "fullorder (FEM step time against OpenSeesPy), datagen (runs per hour, 1 and 2 workers), "
                        "rom (one frame of all ground ROMs; speed-up against the full-order trap), hil (the real-time loop's "
@@ -707,6 +723,7 @@ def build_parser() -> argparse.ArgumentParser:
     h.set_defaults(run=cmd_hil)
     rp.set_defaults(run=cmd_report)
     fz.set_defaults(run=cmd_fuzz)
+    fa.set_defaults(run=cmd_faults)
     return p
 
 

@@ -30,7 +30,6 @@ whole process group is stopped (SIGTERM, then SIGKILL): no orphans.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import random
@@ -48,6 +47,8 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
+
+from ..config import ConfigError
 
 ROOT = Path(__file__).resolve().parents[2]
 TAILHOOK = [sys.executable, "-m", "hil.cli"]
@@ -961,10 +962,11 @@ def run_faults(out_dir: Path, names=None, say=print) -> dict:
     """Each fault named (default: all of FAULTS) in out_dir/<name>; the figure: faults survived of
     those tried, and with data lost."""
     out_dir = Path(out_dir)
+    unknown = [n for n in names or () if n not in FAULTS]
+    if unknown:
+        raise ConfigError(f"fault {unknown[0]!r}: expected one of {', '.join(FAULTS)}")
     rows = []
     for name in names or list(FAULTS):
-        if name not in FAULTS:
-            raise ValueError(f"fault {name!r}: expected one of {', '.join(FAULTS)}")
         work = out_dir / name
         if work.exists():
             shutil.rmtree(work)
@@ -981,19 +983,3 @@ def run_faults(out_dir: Path, names=None, say=print) -> dict:
         rows.append(row)
     return {"faults": rows, "tried": len(rows), "survived": sum(r["survived"] for r in rows),
             "data_lost": sum(bool(r["data_lost"]) for r in rows)}
-
-
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description="Fault injection with real processes (hil/reliability/faults.py).")
-    p.add_argument("names", nargs="*", help=f"faults to run (default: all): {', '.join(FAULTS)}")
-    p.add_argument("--out", default="faults_out", help="working directory (default faults_out)")
-    p.add_argument("--json", action="store_true", help="print the figure as one JSON object on stdout")
-    args = p.parse_args(argv)
-    fig = run_faults(Path(args.out), args.names or None, say=lambda m: print(m, file=sys.stderr))
-    print(json.dumps(fig) if args.json else f"faults survived: {fig['survived']} of {fig['tried']}; "
-          f"with data lost: {fig['data_lost']}")
-    return 0 if fig["survived"] == fig["tried"] else 1
-
-
-if __name__ == "__main__":
-    sys.exit(main())
