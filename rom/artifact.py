@@ -160,7 +160,7 @@ def load_artifact(path, kind: str | None = None) -> Artifact:
             components = _read_components(path, fh)
     except ArtifactError:
         raise
-    except (OSError, KeyError, ValueError, RuntimeError) as exc:
+    except (OSError, KeyError, ValueError, RuntimeError, TypeError) as exc:
         raise ArtifactError(f"{path}: not a readable HDF5 artifact (truncated, corrupt or another format): "
                             f"{exc}") from None
     return Artifact(kind=str(found), components=components, meta=meta, path=str(path))

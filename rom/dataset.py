@@ -192,7 +192,7 @@ def verify_run(path: Path, run_id: str | None = None) -> str:
             actual = group_checksum(g)
     except DatasetError:
         raise
-    except (OSError, KeyError, ValueError, RuntimeError) as exc:
+    except (OSError, KeyError, ValueError, RuntimeError, TypeError) as exc:
         raise DatasetError(f"{path}: not a readable HDF5 run file (truncated or corrupt): {exc}") from None
     if actual != stored:
         raise DatasetError(f"{path}: checksum mismatch (stored {stored[:12]}..., contents give {actual[:12]}...): "

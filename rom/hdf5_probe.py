@@ -72,11 +72,14 @@ class Hdf5Probe:
             try:
                 proc.stdin.write(f"{path}\n")
                 proc.stdin.flush()
+                ready, _, _ = select.select([proc.stdout], [], [], self.timeout_s)
+                line = proc.stdout.readline() if ready else ""
             except (BrokenPipeError, OSError):
-                self._proc = None
+                self.close_locked()
                 return "the HDF5 reader process could not be started"
-            ready, _, _ = select.select([proc.stdout], [], [], self.timeout_s)
-            line = proc.stdout.readline() if ready else ""
+            except BaseException:  # interrupted while the child reads: its answer must not go to the next file
+                self.close_locked()
+                raise
             if not line:
                 code = proc.poll()
                 self.close_locked()
@@ -97,10 +100,10 @@ class Hdf5Probe:
             self.close_locked()
 
 
-_PROBE = Hdf5Probe()
-atexit.register(_PROBE.close)
+PROBE = Hdf5Probe()  # the process's probe (its timeout_s may be set lower, as the fuzzer does)
+atexit.register(PROBE.close)
 
 
 def probe(path: Path) -> str | None:
     """The shared probe's answer for path: None when libhdf5 reads it whole, else why not."""
-    return _PROBE.check(path)
+    return PROBE.check(path)

@@ -45,8 +45,21 @@ class Geometry:
 
     @staticmethod
     def from_meta(m: dict) -> "Geometry":
-        return Geometry({g: tuple(m["gear_points_b"][g]) for g in GEARS}, tuple(m["pivot_b"]), tuple(m["throat_b"]),
-                        tuple(m["wires_x_m"]), float(m["sheave_half_span_m"]), float(m["weight_setting_kg"]))
+        """From an artifact's meta; ValueError naming the field unless every point is 3 finite
+        numbers, the wires a list of them and the two scalars finite numbers."""
+        def point(v, where, n=3):
+            a = np.asarray(v, dtype=float) if isinstance(v, list) and all(
+                isinstance(x, (int, float)) and not isinstance(x, bool) for x in v) else None
+            if a is None or a.shape != ((n,) if n is not None else (max(1, a.size),)) or not np.all(np.isfinite(a)):
+                raise ValueError(f"{where}: expected {n or 'a non-empty list of'} finite numbers")
+            return tuple(float(x) for x in a)
+
+        def number(v, where):
+            return point([v], where, 1)[0]
+        return Geometry({g: point(m["gear_points_b"][g], f"gear_points_b.{g}") for g in GEARS},
+                        point(m["pivot_b"], "pivot_b"), point(m["throat_b"], "throat_b"),
+                        point(m["wires_x_m"], "wires_x_m", None), number(m["sheave_half_span_m"], "sheave_half_span_m"),
+                        number(m["weight_setting_kg"], "weight_setting_kg"))
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,7 @@ def test_atheris_fuzzes_the_controls_decoder_without_a_crash(tmp_path):
 
 @pytest.fixture
 def short_probe(monkeypatch):
-    monkeypatch.setattr(hdf5_probe._PROBE, "timeout_s", 3.0)
+    monkeypatch.setattr(hdf5_probe.PROBE, "timeout_s", 3.0)
 
 
 def test_an_hdf5_file_libhdf5_never_finishes_is_refused_in_time(short_probe, tmp_path):
@@ -53,6 +53,14 @@ def test_an_hdf5_file_libhdf5_never_finishes_is_refused_in_time(short_probe, tmp
             read(p)
         assert time.monotonic() - t0 < 10.0
     assert load_artifact(DATA_DIR / "ground_rom.h5").kind == "neural"  # a new probe for the next file
+
+
+def test_an_hdf5_file_whose_names_are_not_text_is_refused(tmp_path):
+    """Found by the mutation engine on dataset_run: TypeError in the checksum's walk of the names."""
+    p = tmp_path / "run0.h5"
+    shutil.copy(HANGS.with_name("hdf5_name_not_text.h5"), p)
+    with pytest.raises(DatasetError, match="not a readable HDF5 run file"):
+        read_run(p, "run0")
 
 
 def _edited(tmp_path, edit):
@@ -78,6 +86,16 @@ def _replace(fh, name, value):
 ])
 def test_a_hostile_artifact_behind_a_made_right_checksum_is_refused(tmp_path, edit, words):
     with pytest.raises(ArtifactError, match=words.replace("(", r"\(").replace(")", r"\)")):
+        load_rom(_edited(tmp_path, edit), load_config())
+
+
+def test_an_artifact_whose_geometry_holds_a_table_for_a_number_is_refused(tmp_path):
+    """Found by atheris on rom_artifact_resigned: TypeError building the runtime model."""
+    def edit(fh):
+        meta = json.loads(fh.attrs["meta"])
+        meta["geometry"]["throat_b"] = [0.0, {}, 1.0]
+        fh.attrs["meta"] = json.dumps(meta)
+    with pytest.raises(ArtifactError, match="throat_b: expected 3 finite numbers"):
         load_rom(_edited(tmp_path, edit), load_config())
 
 

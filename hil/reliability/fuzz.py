@@ -60,6 +60,7 @@ class Refused(Exception):
 
 
 HANG_S = 10
+PROBE_S = 3.0  # the HDF5 probe's deadline while fuzzing (rom/hdf5_probe.py; 20 s otherwise): below HANG_S
 
 
 def _on_alarm(signum, frame):
@@ -368,9 +369,13 @@ def _toml_seed(path: Path) -> list[bytes]:
 
 
 def targets() -> dict[str, Target]:
-    """Every decoder of outside bytes, by name."""
+    """Every decoder of outside bytes, by name (and this process's HDF5 probe deadline set to PROBE_S,
+    so that a file libhdf5 hangs on is refused before the HANG_S watchdog)."""
     from rom.artifact import ArtifactError
     from rom.dataset import DatasetError
+    from rom.hdf5_probe import PROBE
+
+    PROBE.timeout_s = PROBE_S
 
     from ..datagen.sweep import SHIPPED_DIR
     from ..links.ardupilot_link import PacketError  # noqa: F401

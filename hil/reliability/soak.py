@@ -108,7 +108,7 @@ def run_soak(seconds: float, lockstep: bool = False, hil_file: str | None = None
             "rss_mb_start": rss[0] if rss else None, "rss_mb_end": rss[-1] if rss else None,
             "rss_growth_mb": (rss[-1] - rss[min(len(rss) - 1, 1)]) if rss else None,
             "fds_start": samples[0]["fds"] if samples else None, "fds_end": samples[-1]["fds"] if samples else None,
-            "overruns": summary["timing"]["overruns"], "frames": summary["frames"], "runs": summary["runs"],
+            "overruns": summary["timing"]["overruns"], "frames": sum(r["frames"] for r in reports), "runs": summary["runs"],
             "drift_ms_end": summary["timing"].get("drift_ms"), "outcome": summary["outcome"],
             "compute_us_p50": summary["timing"].get("compute_us_p50"),
             "compute_us_p99": summary["timing"].get("compute_us_p99")}
