@@ -24,6 +24,7 @@ def _survives(name, tmp_path):
     assert res["survived"] and res["data_lost"] is False, res["detail"]
 
 
+@pytest.mark.slow  # about 25 s of real time
 def test_the_controller_killed_mid_approach_and_restarted(tmp_path):
     _survives("fc_killed_restarted", tmp_path)
 
@@ -32,6 +33,7 @@ def test_the_controller_stalled_for_a_second(tmp_path):
     _survives("link_stalled_1s", tmp_path)
 
 
+@pytest.mark.slow  # about 25 s of real time
 def test_udp_loss_and_reordering_on_the_ardupilot_link_in_lockstep(tmp_path):
     _survives("udp_loss_reorder", tmp_path)
 
@@ -57,7 +59,12 @@ def test_sigterm_to_the_process_group_of_a_hil_run(tmp_path):
 
 
 def test_the_disk_full_under_a_hil_run_rrd(tmp_path):
-    _survives("disk_full_hil_rrd", tmp_path)
+    try:
+        _survives("disk_full_hil_rrd", tmp_path)
+    except RuntimeError as exc:  # the view's ring is in /dev/shm: RLIMIT_FSIZE cannot stand in for a tmpfs
+        if "mounting one was refused" in str(exc):
+            pytest.skip(str(exc))
+        raise
 
 
 def test_run_faults_gives_the_figure(tmp_path, monkeypatch):
