@@ -49,7 +49,7 @@ def _meta_errors(meta: dict) -> list[str]:
                                                         for v in r) for r in ranges.values()):
         errors.append("'conditions_ranges' must map each condition to [low, high] numbers")
     for key in ("training", "inputs", "outputs"):
-        if not isinstance(meta.get(key), dict):
+        if not isinstance(meta.get(key, {}), dict):
             errors.append(f"{key!r} must be a table")
     if not isinstance(meta.get("validation"), (dict, type(None))):
         errors.append("'validation' must be a table or null")

@@ -170,7 +170,7 @@ def test_a_malformed_neural_artifact_is_refused_clearly():
         ground_rom_from_artifact(_artifact(comps), SETUP)
     comps = {rom: _random_arrays(rom, k) for k, rom in enumerate(ROMS)}
     comps["nose"] = _random_arrays("arrest", 0)
-    with pytest.raises(ArtifactError, match="'nose' maps 15 inputs"):
+    with pytest.raises(ArtifactError, match=r"'nose' \(a net of 10 inputs and 11 outputs in this version\): w_ih has shape"):
         ground_rom_from_artifact(_artifact(comps), SETUP)
     with pytest.raises(ArtifactError, match="geometry"):
         ground_rom_from_artifact(_artifact(meta={"provenance": {}}), SETUP)
