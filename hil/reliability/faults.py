@@ -61,7 +61,8 @@ FSIZE_LIMIT = {"rrd": 512 * 1024, "dataset": 150 * 1024}  # the fallback: a land
 
 # -- processes -----------------------------------------------------------------------------------
 
-def _free_port(kind=socket.SOCK_STREAM) -> int:
+def free_port(kind=socket.SOCK_STREAM) -> int:
+    """A port nothing listens on now, on 127.0.0.1 (TCP, or kind)."""
     with socket.socket(socket.AF_INET, kind) as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
@@ -72,8 +73,8 @@ def _settings_file(work: Path, zenoh_port: int | None = None, ap_port: int | Non
     from ..config import DATA_DIR
 
     text = (DATA_DIR / "hil.toml").read_text()
-    for old, new in (("tcp/127.0.0.1:7447", f"tcp/127.0.0.1:{zenoh_port or _free_port()}"),
-                     ("port = 4560", f"port = {_free_port()}"), ("port = 9002", f"port = {ap_port or _free_port()}"),
+    for old, new in (("tcp/127.0.0.1:7447", f"tcp/127.0.0.1:{zenoh_port or free_port()}"),
+                     ("port = 4560", f"port = {free_port()}"), ("port = 9002", f"port = {ap_port or free_port()}"),
                      ("startup_timeout_s = 60.0", f"startup_timeout_s = {START_S}")):
         if old not in text:
             raise RuntimeError(f"hil.toml has no {old!r} to replace")
@@ -256,7 +257,7 @@ def _stale_story(events: list[dict], after_s: float) -> tuple[float | None, floa
 def _zenoh_fault(work: Path, say, backend: str, duration_s: float | None, at_s: float, act) -> tuple:
     """tailhook hil over Zenoh in real time with the reference controller; at simulated time at_s,
     act(procs, fc, fc_cmd) does the fault. Returns (summary, events, t at the fault, stderr, exit code)."""
-    port = _free_port()
+    port = free_port()
     hil_file = _settings_file(work, zenoh_port=port)
     args = ["hil", "--link", "zenoh", "--backend", backend, "--json", "--hil-file", hil_file, "--dump",
             work / "dump.npz"]
@@ -525,7 +526,7 @@ def _ardupilot_run(work: Path, name: str, loss: float, reorder: float, duration_
     the client's counters, the client's last state."""
     sub = work / name
     sub.mkdir(parents=True, exist_ok=True)
-    port = _free_port(socket.SOCK_DGRAM)
+    port = free_port(socket.SOCK_DGRAM)
     hil_file = _settings_file(sub, ap_port=port)
     proxy = UdpProxy(port, loss=loss, reorder=reorder, seed=2026)
     proxy.start()
@@ -749,7 +750,7 @@ def dask_worker_killed(work: Path, say=print) -> dict:
     2`, each worker under its nanny); one worker process SIGKILLed mid-sweep. Dask runs its task
     again elsewhere: every run done, every file valid."""
     out = work / "dataset"
-    port = _free_port()
+    port = free_port()
     address = f"tcp://127.0.0.1:{port}"
     c = _Checks()
     with _Procs(work) as procs:
@@ -902,7 +903,7 @@ def _rrd_readable(path: Path) -> tuple[bool, str]:
 
 
 def _sigterm(work: Path, say, group: bool, sig=signal.SIGTERM) -> dict:
-    port = _free_port()
+    port = free_port()
     hil_file = _settings_file(work, zenoh_port=port)
     rrd = work / "hil.rrd"
     with _Procs(work) as procs:

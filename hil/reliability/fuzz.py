@@ -31,6 +31,7 @@ from typing import Callable
 import numpy as np
 
 from ..config import DATA_DIR, ConfigError
+from .faults import free_port
 
 ENGINES = ("mutate", "atheris")
 INTERESTING = (0, 1, 0x7F, 0x80, 0xFF, 0x00, 0x20, 0x22, 0x2C, 0x3D, 0x5B, 0x7B, 0xFD, 0xFE)
@@ -65,12 +66,6 @@ PROBE_S = 3.0  # the HDF5 probe's deadline while fuzzing (rom/hdf5_probe.py; 20 
 
 def _on_alarm(signum, frame):
     raise HangError(f"no answer in {HANG_S} s")
-
-
-def _free_port(kind=socket.SOCK_DGRAM) -> int:
-    with socket.socket(socket.AF_INET, kind) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _limits():
@@ -145,7 +140,7 @@ def _px4_make(_scratch: Path):
     from ..links.px4_link import Px4Link
 
     lo, hi = _limits()
-    s = _settings_with(px4=_free_port(socket.SOCK_STREAM))
+    s = _settings_with(px4=free_port())
     s["px4"]["signing_key_hex"] = bytes(range(32)).hex()
     link = Px4Link(s, lo, hi)
     mav = link.conn.mav
@@ -173,7 +168,7 @@ def _manual_make(_scratch: Path):
     """The pilot's MANUAL_CONTROL input: its parser and message check (ManualControlInput._take)."""
     from ..pilot.inputs import ManualControlInput
 
-    s = _settings_with(pilot=_free_port())["pilot"]
+    s = _settings_with(pilot=free_port(socket.SOCK_DGRAM))["pilot"]
     src = ManualControlInput(s, say=lambda m: None)
     mav = src.conn.mav
 
@@ -204,10 +199,10 @@ def _servo_seeds(_scratch: Path) -> list[bytes]:
 
 def _servo_make(_scratch: Path):
     """The ArduPilot link's servo-packet path (decode_servo, the PWM mapping: ArduPilotLink._take)."""
-    from ..links.ardupilot_link import ArduPilotLink, PacketError  # noqa: F401
+    from ..links.ardupilot_link import ArduPilotLink
 
     lo, hi = _limits()
-    link = ArduPilotLink(_settings_with(ardupilot=_free_port()), lo, hi)
+    link = ArduPilotLink(_settings_with(ardupilot=free_port(socket.SOCK_DGRAM)), lo, hi)
 
     def feed(data: bytes) -> None:
         before = sum(link.rejected.values())
@@ -378,7 +373,6 @@ def targets() -> dict[str, Target]:
     PROBE.timeout_s = PROBE_S
 
     from ..datagen.sweep import SHIPPED_DIR
-    from ..links.ardupilot_link import PacketError  # noqa: F401
     from ..links.payloads import PayloadError
 
     toml = lambda name: (lambda _s: _toml_seed(DATA_DIR / name))  # noqa: E731
