@@ -82,7 +82,7 @@ def write_bytes_atomic(path: Path, data) -> None:
             tmp.unlink()
 
 
-def _h5_image(build) -> bytes:
+def h5_image(build) -> bytes:
     """The bytes of an HDF5 file made in memory by build(fh)."""
     with h5py.File(f"mem-{uuid.uuid4().hex}.h5", "w", driver="core", backing_store=False) as fh:
         build(fh)
@@ -164,7 +164,7 @@ def write_run(path: Path, run_id: str, attrs: dict, conditions: dict, arrays: di
         checksum = group_checksum(g)
         g.attrs["checksum"] = checksum
 
-    write_bytes_atomic(path, _h5_image(build))
+    write_bytes_atomic(path, h5_image(build))
     return checksum
 
 
@@ -297,7 +297,7 @@ def write_index(out_dir: Path, run_ids: list[str]) -> Path:
         for rid in sorted(run_ids):
             g[rid] = h5py.ExternalLink(f"runs/{rid}.h5", f"/{rid}")
 
-    write_bytes_atomic(path, _h5_image(build))
+    write_bytes_atomic(path, h5_image(build))
     return path
 
 

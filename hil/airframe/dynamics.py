@@ -22,6 +22,11 @@ def airframe_wrench(model, x, surfaces, thrust_N, wind_n, dcm, coef, wrench):
     wa = x[VEL + 2] - (dcm[0, 2] * wind_n[0] + dcm[1, 2] * wind_n[1] + dcm[2, 2] * wind_n[2])
     speed, alpha, beta = aero_wrench(model.aero, model.density, ua, va, wa, x[RATE], x[RATE + 1],
                                      x[RATE + 2], surfaces, coef, wrench)
+    a = model.aero_reference  # the aero moment moved from the tables' reference point to the CG: a x F
+    fx, fy, fz = wrench[0], wrench[1], wrench[2]
+    wrench[3] += a[1] * fz - a[2] * fy
+    wrench[4] += a[2] * fx - a[0] * fz
+    wrench[5] += a[0] * fy - a[1] * fx
     r = model.thrust_point  # thrust along body x at r: moment r x (T, 0, 0)
     wrench[0] += thrust_N
     wrench[4] += r[2] * thrust_N

@@ -33,6 +33,7 @@ class AirframeModel(NamedTuple):
     thrust_mil: float          # N at throttle 1
     spool_tau: float           # s
     thrust_point: np.ndarray   # (3,) body m; thrust acts along body x
+    aero_reference: np.ndarray  # (3,) body m: the point the aero tables' moments are about
     hook_point: np.ndarray     # (3,) body m, hook deployed
     gear_points: np.ndarray    # (3, 3) body m: nose, main left, main right
     surface_lo: np.ndarray     # (4,) rad: elevator, aileron, rudder, flap
@@ -93,8 +94,26 @@ def build_airframe(cfg: Config) -> AirframeModel:
         density=cfg.environment["atmosphere"]["air_density_kg_m3"],
         thrust_mil=e["thrust_mil_N"], spool_tau=e["spool_time_constant_s"],
         thrust_point=np.array(e["thrust_point_m"]),
+        aero_reference=np.array(cfg.aircraft["aero"]["moment_reference_m"], dtype=np.float64),
         hook_point=hook_point_body(cfg.aircraft["hook"]),
         gear_points=np.array([g["nose_m"], g["main_left_m"], g["main_right_m"]]),
         surface_lo=lo, surface_hi=hi, surface_rate=rate, surface_tau=tau,
         throttle_lo=s["throttle"][0], throttle_hi=s["throttle"][1],
     )
+
+
+CG_POINTS = (("gear", "nose_m"), ("gear", "main_left_m"), ("gear", "main_right_m"), ("hook", "pivot_m"),
+             ("engine", "thrust_point_m"), ("aero", "moment_reference_m"))
+
+
+def with_cg_shift(cfg: Config, shift_m) -> Config:
+    """cfg with the centre of gravity moved by shift_m (3,) [m, body frame FRD: + forward, right,
+    down]: every body-frame point of the aircraft file (gears, hook pivot, thrust point, the aero
+    moment reference) moves by -shift_m, since the body frame's origin is the CG. The inertia about
+    the new CG is kept."""
+    shift = np.asarray(shift_m, dtype=float)
+    for table, key in CG_POINTS:
+        moved = np.asarray(cfg.aircraft[table][key], dtype=float) - shift
+        cfg = cfg.with_value("aircraft", f"{table}.{key}", [float(c) for c in moved])
+    return cfg
+

@@ -71,12 +71,17 @@ def _deck_state(cfg: Config, seed: int) -> tuple[float, float, float]:
     return float(w_down), float(disp[3]), float(disp[4])
 
 
+def mass_config(cfg: Config, mass_kg: float) -> Config:
+    """cfg with the aircraft's mass mass_kg: the inertias scale with it (same radii of gyration) and,
+    the approach's angle of attack kept, the approach airspeed (its trim) with its square root."""
+    ratio = mass_kg / cfg.aircraft["mass"]["mass_kg"]
+    cfg = cfg.with_value("scenario", "approach.airspeed_mps", cfg.scenario["approach"]["airspeed_mps"] * math.sqrt(ratio))
+    return _scaled_mass(cfg, mass_kg)
+
+
 def landing_config(cfg: Config, cond: dict, touchdown_lead_m: float) -> Config:
     """The configuration of a landing case: cfg with the case's conditions applied."""
-    ratio = cond["mass_kg"] / cfg.aircraft["mass"]["mass_kg"]
-    # The approach angle of attack is kept: the trim airspeed (controls and thrust at the handover) goes as sqrt(mass).
-    cfg = cfg.with_value("scenario", "approach.airspeed_mps", cfg.scenario["approach"]["airspeed_mps"] * math.sqrt(ratio))
-    cfg = _scaled_mass(cfg, cond["mass_kg"])
+    cfg = mass_config(cfg, cond["mass_kg"])
     cfg = cfg.with_value("arresting_gear", "engine.weight_setting_kg", cond["mass_kg"] + cond["weight_setting_error_kg"])
     w_deck, roll_deck, pitch_deck = _deck_state(cfg, int(cond["deck_seed"]))
     sink = cond["sink_rate_mps"] - w_deck

@@ -95,23 +95,43 @@ def _place(st: SimState, af: AirframeModel, hook_n: np.ndarray, airspeed: float,
     st.x[VEL:VEL + 3] = dcm.T @ (v_air_n + wind_n)
 
 
-def build_approach(cfg: Config) -> Sim:
-    """The default scenario: level flight, then the glide path to the engagement threshold."""
+class Gate(NamedTuple):
+    """Where an approach starts instead of the level segment: on the glide path `range_m` [m] from
+    the aim point (horizontal, along the landing axis), the hook `glide_slope_error_m` above the beam
+    and `lineup_error_m` to starboard of the centreline, at `airspeed_mps` (air-relative), wings
+    level, descending along the air-mass glide path with the descent's trim."""
+    range_m: float
+    glide_slope_error_m: float
+    lineup_error_m: float
+    airspeed_mps: float
+
+
+GATE_LEVEL_MARGIN_M = 10.0  # the law's level segment lies this far above the beam at the gate
+
+
+def build_approach(cfg: Config, gate: Gate | None = None) -> Sim:
+    """The default scenario: level flight, then the glide path to the engagement threshold; or, with
+    a gate, the glide path from the gate."""
     sc = cfg.scenario["approach"]
     af = build_airframe(cfg)
     carrier = build_carrier(cfg.carrier, cfg.environment)
     v, alpha = sc["airspeed_mps"], math.radians(sc["alpha_deg"])
     beam = beam_angle(v, math.radians(sc["glide_slope_deg"]), carrier.wod_along_axis)
     env_stride = _stride(sc, "environment_interval_s")
+    level_height = sc["start_height_m"]
+    if gate is not None:
+        level_height = max(level_height, gate.range_m * math.tan(beam) + GATE_LEVEL_MARGIN_M)
     model = SimModel(
         airframe=af, carrier=carrier, deck=build_deck_motion(cfg.environment, env_stride * sc["dt_s"]),
         wake=build_air_wake(cfg.environment), dt=sc["dt_s"], with_carrier=True,
         threshold=sc["engagement_threshold_m"], beam_tan=math.tan(beam),
-        level_height=sc["start_height_m"], log_stride=_stride(sc, "log_interval_s"), env_stride=env_stride,
+        level_height=level_height, log_stride=_stride(sc, "log_interval_s"), env_stride=env_stride,
     )
     trim = solve_level_trim(af, v, alpha)
+    descent = solve_level_trim(af, v, alpha, -math.radians(sc["glide_slope_deg"]))
     st = new_state()
-    # Start on the extended landing axis, level, `level_flight_s` of closure before the glide path.
+    # Start on the extended landing axis, level, `level_flight_s` of closure before the glide path
+    # (or at the gate, on it).
     psi = carrier.heading + carrier.angled
     axis = np.array([math.cos(psi), math.sin(psi), 0.0])
     ca, sa = math.cos(carrier.angled), math.sin(carrier.angled)
@@ -119,21 +139,26 @@ def build_approach(cfg: Config) -> Sim:
     ch, sh = math.cos(carrier.heading), math.sin(carrier.heading)
     heading_dcm = np.array([[ch, -sh, 0.0], [sh, ch, 0.0], [0.0, 0.0, 1.0]])
     aim_n = carrier.start + heading_dcm @ aim_ship
-    closure = v - carrier.wod_along_axis
-    range0 = sc["start_height_m"] / math.tan(beam) + sc["level_flight_s"] * closure
-    hook0 = aim_n - range0 * axis + np.array([0.0, 0.0, -sc["start_height_m"]])
-    # Crab so that the ground track follows the landing axis, which moves sideways with the ship.
     across = np.array([-axis[1], axis[0], 0.0])
+    if gate is None:
+        closure = v - carrier.wod_along_axis
+        range0 = sc["start_height_m"] / math.tan(beam) + sc["level_flight_s"] * closure
+        hook0 = aim_n - range0 * axis + np.array([0.0, 0.0, -sc["start_height_m"]])
+        v0, pitch0, start = v, alpha, trim
+    else:
+        height = gate.range_m * math.tan(beam) + gate.glide_slope_error_m
+        hook0 = aim_n - gate.range_m * axis + gate.lineup_error_m * across + np.array([0.0, 0.0, -height])
+        v0, pitch0, start = gate.airspeed_mps, alpha - math.radians(sc["glide_slope_deg"]), descent
+    # Crab so that the ground track follows the landing axis, which moves sideways with the ship.
     v_ship = carrier.speed * np.array([ch, sh, 0.0])
-    crab = math.asin(float((v_ship - carrier.ambient_wind) @ across) / v)
-    _place(st, af, hook0, v, alpha, 0.0, alpha, psi + crab, carrier.ambient_wind)
-    st.surfaces[:] = trim[:4]
-    st.thrust[0] = trim[CMD_THROTTLE] * af.thrust_mil
-    st.cmd[:] = trim
-    st.obs[OBS_AIRSPEED] = v
+    crab = math.asin(float((v_ship - carrier.ambient_wind) @ across) / v0)
+    _place(st, af, hook0, v0, alpha, 0.0, pitch0, psi + crab, carrier.ambient_wind)
+    st.surfaces[:] = start[:4]
+    st.thrust[0] = start[CMD_THROTTLE] * af.thrust_mil
+    st.cmd[:] = start
+    st.obs[OBS_AIRSPEED] = v0
     _start_environment(model, st, cfg.environment["seed"])
-    descent = solve_level_trim(af, v, alpha, -math.radians(sc["glide_slope_deg"]))
-    law = build_law(cfg, trim, alpha, v, level_height=sc["start_height_m"], beam_tan=math.tan(beam),
+    law = build_law(cfg, trim, alpha, v, level_height=level_height, beam_tan=math.tan(beam),
                     glide_path=True, lineup=True, lock=descent)
     return Sim(model, st, law, new_law_state())
 

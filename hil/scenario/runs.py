@@ -10,7 +10,7 @@ import numpy as np
 
 from ..config import Config
 from ..control.interface import OBS_HOOK_HEIGHT
-from .build import Sim, build_approach, build_trim_case
+from .build import Gate, Sim, build_approach, build_trim_case
 from .phases import PHASE_BOLTER, PHASE_THRESHOLD
 from .simulation import LOG, N_LOG, run_batch
 
@@ -64,10 +64,11 @@ def run_trim(cfg: Config) -> RunResult:
     return RunResult(summary, log, 0.0)
 
 
-def run_approach(cfg: Config) -> RunResult:
-    """The default scenario up to the engagement threshold (the airborne phases)."""
+def run_approach(cfg: Config, gate: Gate | None = None) -> RunResult:
+    """The default scenario up to the engagement threshold (the airborne phases); from the gate if
+    one is given."""
     sc = cfg.scenario["approach"]
-    sim = build_approach(cfg)
+    sim = build_approach(cfg, gate)
     log, wall, steps, finite = _fly(sim, sc["duration_s"])
     t = log[:, LOG["t_s"]]
     t_capture, ramp_clearance, x_threshold = sim.state.events[:3]
