@@ -527,8 +527,11 @@ def peak_stress_10hz_MPa(stress_Pa: np.ndarray, dt: float) -> float:
 def arrest_summary(log, t_engage, x_engage, v_engage, t_stop, outcome, wall, dofs) -> dict:
     t = log[:, COL["t_s"]]
     dt = float(np.median(np.diff(t))) if t.size > 1 else 1.0
-    ax = lowpass(np.gradient(log[:, COL["vx_mps"]], t), dt, ACCEL_CUTOFF_HZ)
-    az = lowpass(np.gradient(log[:, COL["vz_mps"]], t), dt, ACCEL_CUTOFF_HZ)
+    if t.size > 1:
+        ax = lowpass(np.gradient(log[:, COL["vx_mps"]], t), dt, ACCEL_CUTOFF_HZ)
+        az = lowpass(np.gradient(log[:, COL["vz_mps"]], t), dt, ACCEL_CUTOFF_HZ)
+    else:  # a trap that ended on its first frame (a bolter from the handover): no accelerations
+        ax = az = np.zeros(t.size)
     after = t >= (t_engage if t_engage is not None else t[0])
     engaged = t_engage is not None
     stop_x = log[-1, COL["x_m"]]

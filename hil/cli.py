@@ -298,6 +298,8 @@ def cmd_bench(args) -> int:
         return _bench_view(args)
     if args.name == "soak":
         return _bench_soak(args)
+    if args.name == "campaign":
+        return _bench_campaign(args)
     cfg = _load(args)
     run_approach(cfg)  # compile and warm up
     rtf, step_us = [], []
@@ -357,6 +359,72 @@ def cmd_datagen(args) -> int:
     _emit(args, out, f"datagen {sweep.name}: {out['runs_done']} of {out['runs_total']} runs done, {out['runs_failed']} "
                      f"failed, in {out['wall_s']:.0f} s; `tailhook datagen --info {args.out}` for coverage")
     return 0 if out["runs_done"] + out["runs_failed"] == out["runs_total"] else 1
+
+
+def cmd_campaign(args) -> int:
+    from rom.dataset import write_json_atomic
+
+    from .campaign.confirm import confirm_worst
+    from .campaign.execute import landings_per_min, read_table, run_campaign
+    from .campaign.report import campaign_figures, summary_markdown, write_markdown
+    from .campaign.spec import load_campaign
+    from .campaign.statistics import campaign_statistics
+
+    cfg = _load(args)
+    campaign = load_campaign(args.campaign, cfg)
+    n_confirm = campaign.settings["confirm_worst"] if args.confirm is None else args.confirm
+    if not 0 <= n_confirm <= 100:
+        raise ConfigError(f"--confirm {n_confirm}: give 0 to 100 full-order re-runs")
+    out = Path(args.out)
+    t0 = time.perf_counter()
+    table_path, flown = run_campaign(campaign, cfg, out, workers=args.workers, scheduler=args.scheduler, rom_path=args.rom,
+                              progress=not args.json)
+    wall = time.perf_counter() - t0
+    table = read_table(table_path)
+    summary = campaign_statistics(table, worst=max(10, n_confirm))
+    tol = campaign.settings["confirm_tolerance"]
+    confirm = confirm_worst(campaign, cfg, out, summary["worst"][:n_confirm], tol, workers=args.workers,
+                            progress=not args.json)
+    summary.update(campaign=campaign.name, table=str(table_path), confirm=confirm, confirm_tolerance=tol,
+                   confirmed=sum(c["within_tolerance"] for c in confirm),
+                   throughput={"landings": flown, "landings_per_min": 60.0 * flown / wall if flown else None,
+                               "workers": args.workers, "wall_s": wall,
+                               "landings_per_min_one_process": landings_per_min(table)})
+    command = f"tailhook campaign {args.campaign} --out DIR --workers {args.workers}"
+    summary["plots"] = [str(p) for p in campaign_figures(table, summary, confirm, out)]
+    write_markdown(out / "summary.md", summary_markdown(table, summary, confirm, command))
+    write_json_atomic(out / "summary.json", summary)
+    compact = {**summary, "loads": {k: {a: b for a, b in v.items() if a != "exceedance"} for k, v in summary["loads"].items()}}
+    b, hook = summary["boarding_rate"], summary["loads"]["peak_hook_load_10hz_kN"]
+    rate = summary["throughput"]["landings_per_min"]
+    lines = [f"campaign {campaign.name}: {campaign.landings} landings ({flown} flown now in {wall:.0f} s"
+             + (f", {rate:.0f} per minute" if rate else "") + f"); boarded {100 * b['rate']:.1f} % (95 % {100 * b['ci95'][0]:.1f}-{100 * b['ci95'][1]:.1f} %), "
+             f"bolters {summary['bolter_rate']['count']}, hook skips {summary['hook_skip_rate']['count']}, ramp strikes "
+             f"{summary['ramp_strike_rate']['count']}"]
+    if hook["n"]:
+        lines.append(f"  10 Hz peak hook load: median {hook['p50']:.0f} kN, 99 % {hook['p99']:.0f} kN, max {hook['max']:.0f} kN")
+    if confirm:
+        lines.append(f"  full-order re-runs of the {len(confirm)} worst: {summary['confirmed']} within ±{100 * tol:.1f} % "
+                     f"(errors {', '.join(_percent(c['peak_hook_load_10hz_err']) for c in confirm)})")
+    lines.append(f"  {out / 'summary.md'}, {out / 'summary.json'}, {table_path}, and the figures in {out}")
+    _emit(args, compact, "\n".join(lines))
+    return 0 if summary["confirmed"] == len(confirm) else 1
+
+
+def _percent(fraction) -> str:
+    return "-" if fraction is None else f"{100 * fraction:.1f} %"
+
+
+def _bench_campaign(args) -> int:
+    from .campaign.bench import bench_campaign
+
+    out = bench_campaign(_load(args), landings=args.landings, workers=args.workers)
+    _emit(args, out, (
+        f"campaign, {out['landings']} landings of the default campaign's distributions with {out['workers']} workers: "
+        f"{out['landings_per_min']:.0f} landings per minute ({out['wall_s']:.1f} s; 1 000 landings in "
+        f"{1000 / out['landings_per_min']:.1f} min); {out['simulated_s_per_wall_s']:.0f} simulated seconds per wall second "
+        f"(gate to stop, all workers); one landing {1e3 * out['landing_wall_s_median']:.0f} ms (median, one process)"))
+    return 0
 
 
 def _bench_datagen(args) -> int:
@@ -693,14 +761,28 @@ def build_parser() -> argparse.ArgumentParser:
     fa.add_argument("names", nargs="*", metavar="FAULT", help="faults to run (default: all)")
     fa.add_argument("--out", default="faults_out", metavar="DIR", help="working directory (default faults_out)")
     fa.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    cp = sub.add_parser("campaign", help="a Monte Carlo campaign: many landings from a gate with the ROM ground loads, "
+                        "their outcome rates, load statistics and exceedance curves, and full-order re-runs of the worst "
+                        "(resumable: the same command again continues where it stopped)")
+    cp.add_argument("campaign", metavar="CAMPAIGN", help="campaign TOML file, or a shipped campaign: default, small")
+    cp.add_argument("--out", metavar="DIR", required=True, help="results directory (created; an existing one of the "
+                    "same campaign is resumed)")
+    cp.add_argument("--workers", type=int, default=1, metavar="N", help="local worker processes (default 1)")
+    cp.add_argument("--scheduler", metavar="ADDRESS", help="fly the landings on an existing Dask cluster (tcp://host:port)")
+    cp.add_argument("--rom", metavar="FILE", help="ROM artifact (default: the shipped one)")
+    cp.add_argument("--confirm", type=int, metavar="N", help="full-order re-runs of the N worst landings (default: the "
+                    "campaign's settings.confirm_worst; 0: none)")
     b = sub.add_parser("bench", help="benchmarks: approach (real-time factor of the batch approach), "
                        "fullorder (FEM step time against OpenSeesPy), datagen (runs per hour, 1 and 2 workers), "
                        "rom (one frame of all ground ROMs; speed-up against the full-order trap), hil (the real-time loop's "
                        "timing with the Zenoh link and the external controller), view (what the live rerun view adds to the loop's "
                        "compute), soak (the loop for --seconds, default 1800, against the external controller: memory, "
-                       "descriptors, overruns, timing and drift per 5-minute window)")
-    b.add_argument("name", metavar="NAME", choices=("approach", "fullorder", "datagen", "rom", "hil", "view", "soak"),
-                   help="approach, fullorder, datagen, rom, hil, view or soak")
+                       "descriptors, overruns, timing and drift per 5-minute window), campaign (landings per minute)")
+    b.add_argument("name", metavar="NAME", choices=("approach", "fullorder", "datagen", "rom", "hil", "view", "soak",
+                                                    "campaign"),
+                   help="approach, fullorder, datagen, rom, hil, view, soak or campaign")
+    b.add_argument("--landings", type=int, default=200, metavar="N", help="campaign: landings to fly (default 200)")
+    b.add_argument("--workers", type=int, default=2, metavar="N", help="campaign: worker processes (default 2)")
     b.add_argument("--lockstep", action="store_true", help="soak: the loop in lockstep (default: paced at 1 kHz)")
     b.add_argument("--seconds", type=float, default=None, metavar="S", help="hil, view, soak: seconds at the real-time "
                    "rate (default 60 for hil, 10 for view, 1800 for soak)")
@@ -708,7 +790,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--rom", metavar="FILE", help="rom: the artifact (default: the shipped one)")
     b.add_argument("--repeats", type=int, default=5, metavar="N", help="timed repeats after a warm-up (default 5)")
     b.add_argument("--run-s", type=float, default=0.3, metavar="S", help="datagen: simulated seconds per run (default 0.3)")
-    for sp in (t, f, d, tr, v, b, h, rp):
+    for sp in (t, f, d, tr, v, b, h, rp, cp):
         _config_args(sp)
         sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     for sp in (t, f, d, v):
@@ -724,12 +806,13 @@ def build_parser() -> argparse.ArgumentParser:
     rp.set_defaults(run=cmd_report)
     fz.set_defaults(run=cmd_fuzz)
     fa.set_defaults(run=cmd_faults)
+    cp.set_defaults(run=cmd_campaign)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    for name in ("seeds", "repeats", "workers", "epochs"):
+    for name in ("seeds", "repeats", "workers", "epochs", "landings"):
         if getattr(args, name, None) is not None and getattr(args, name) < 1:
             print(f"tailhook: error: --{name} must be at least 1", file=sys.stderr)
             return 2
@@ -748,7 +831,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"tailhook: ROM artifact error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("\ntailhook: interrupted" + (" (the same command continues the sweep)" if args.command == "datagen" else ""),
+        print("\ntailhook: interrupted" + (" (the same command continues the sweep)" if args.command in ("datagen", "campaign") else ""),
               file=sys.stderr)
         return 130
     except FEMConvergenceError as exc:

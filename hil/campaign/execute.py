@@ -67,7 +67,7 @@ def _read_chunk(path: Path, campaign: Campaign, span: range) -> list | None:
         data = json.loads(path.read_text())
         rows = data["rows"]
         ok = (data["digest"] == campaign.digest and data["start"] == span.start and isinstance(rows, list)
-              and len(rows) == len(span) and all(isinstance(r, dict) and set(r) == set(RESULTS) for r in rows))
+              and len(rows) == len(span) and all(isinstance(r, dict) and set(r) == {*RESULTS, "error"} for r in rows))
     except (OSError, ValueError, KeyError, TypeError):
         return None
     return rows if ok else None
@@ -82,8 +82,9 @@ def _header(campaign: Campaign, cfg: Config, rom_path: str | None) -> dict:
 
 
 def run_campaign(campaign: Campaign, cfg: Config, out_dir, workers: int = 1, scheduler: str | None = None,
-                 rom_path: str | None = None, progress: bool = True, say=None) -> Path:
-    """Every landing of the campaign not yet in out_dir, then the table; returns the table's path."""
+                 rom_path: str | None = None, progress: bool = True, say=None) -> tuple[Path, int]:
+    """Every landing of the campaign not yet in out_dir, then the table; returns the table's path and
+    the number of landings flown in this call."""
     say = say or (lambda msg: print(msg, file=sys.stderr))
     if workers < 1:
         raise ConfigError(f"--workers {workers}: give 1 or more")
@@ -139,7 +140,7 @@ def run_campaign(campaign: Campaign, cfg: Config, out_dir, workers: int = 1, sch
         bar.close()
     table = out / TABLE_FILE
     write_table(table, campaign, head, [r for k in range(len(spans)) for r in rows[k]])
-    return table
+    return table, sum(len(spans[k]) for k in todo)
 
 
 def _run_local(workers: int, cfg: Config, tasks: dict, args: tuple, record) -> None:
@@ -184,7 +185,8 @@ CONDITION_COLUMNS = (*LIMITS, "controller", "environment_seed")
 def write_table(path: Path, campaign: Campaign, head: dict, rows: list) -> None:
     """The campaign's table (HDF5, atomically): per landing its conditions (CONDITION_COLUMNS;
     `controller` an index into the attribute `controllers`) and RESULTS (`outcome` an index into
-    `outcomes`), with the campaign, its seed, the code and the package versions as attributes."""
+    `outcomes`), with the campaign, its seed, the code and the package versions as attributes, and
+    `errors`: {landing index: why it failed}."""
     n = campaign.landings
     cond = {k: np.full(n, np.nan) for k in LIMITS}
     for k, v in campaign.draws.items():
@@ -196,7 +198,8 @@ def write_table(path: Path, campaign: Campaign, head: dict, rows: list) -> None:
                         name=campaign.name, seed=campaign.seed, digest=campaign.digest,
                         code_version=head["code_version"], model_hash=head["model_hash"], rom=head["rom"],
                         versions=json.dumps(head["versions"], sort_keys=True),
-                        outcomes=json.dumps(OUTCOMES), controllers=json.dumps(list(campaign.controllers)))
+                        outcomes=json.dumps(OUTCOMES), controllers=json.dumps(list(campaign.controllers)),
+                        errors=json.dumps({str(i): row["error"] for i, row in enumerate(rows) if row["error"]}))
         g = fh.create_group("conditions")
         for k, v in cond.items():
             g.create_dataset(k, data=v)
@@ -236,7 +239,7 @@ def read_table(path) -> dict:
     n = {len(v) for g in data.values() for v in g.values()}
     if len(n) != 1 or set(data["results"]) != set(RESULTS):
         raise DatasetError(f"{path}: columns of unequal length or missing; expected {', '.join(RESULTS)}")
-    for k in ("campaign", "versions", "outcomes", "controllers"):
+    for k in ("campaign", "versions", "outcomes", "controllers", "errors"):
         attrs[k] = json.loads(attrs[k])
     return {"attrs": attrs, **data}
 

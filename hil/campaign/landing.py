@@ -10,12 +10,15 @@ Outcomes (OUTCOMES):
   bounced over them);
 - `ramp_strike`: the hook point crossed the ramp below the deck's level (ramp clearance < 0);
 - `no_threshold`: the approach's time ran out above the threshold; `time_limit`: caught but not
-  stopped within the trap's time limit; `diverged`: the state went non-finite.
+  stopped within the trap's time limit; `diverged`: the state went non-finite;
+- `failed`: the landing could not be set up or flown (no trim, a model the builders refuse); the
+  row keeps the error.
 """
 
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -32,7 +35,7 @@ from ..scenario.rom_trap import run_trap_rom
 from ..scenario.runs import run_approach
 from ..training import conditions_outside, handover_conditions
 
-OUTCOMES = ("trap", "bolter", "hook_skip", "ramp_strike", "no_threshold", "time_limit", "diverged")
+OUTCOMES = ("trap", "bolter", "hook_skip", "ramp_strike", "no_threshold", "time_limit", "diverged", "failed")
 HOOK_TOUCH_M = 0.02  # the hook point is on the deck when its height is below this [m]
 # Result columns: name -> unit or meaning (nan where the landing has no such value).
 RESULTS = {
@@ -101,21 +104,34 @@ def _skipped(log: np.ndarray, hook_b: np.ndarray, last_wire_m: float) -> bool:
     return False
 
 
-def fly_landing(cfg: Config, rom, cond: dict, controllers: dict, gate_range_m: float) -> dict:
-    """One landing, gate to stop (or bolter), with the ROM `rom` (hil.roms.LoadedRom): its RESULTS."""
-    import time
+def _empty(sim_s: float) -> dict:
+    out = {k: math.nan for k in RESULTS}
+    out.update(wire=0, envelope_frames_outside=0, conditions_outside=0, sim_s=sim_s, error=None)
+    return out
 
+
+def fly_landing(cfg: Config, rom, cond: dict, controllers: dict, gate_range_m: float) -> dict:
+    """One landing, gate to stop (or bolter), with the ROM `rom` (hil.roms.LoadedRom): its RESULTS
+    and `error` (None, or why the landing failed)."""
     t0 = time.perf_counter()
+    try:
+        out = _fly(cfg, rom, cond, controllers, gate_range_m)
+    except Exception as exc:  # no trim, a model the builders refuse, a defect: kept in the table, the campaign goes on
+        out = _empty(0.0)
+        out.update(outcome=OUTCOMES.index("failed"), error=f"{type(exc).__name__}: {exc}")
+    out["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+def _fly(cfg: Config, rom, cond: dict, controllers: dict, gate_range_m: float) -> dict:
     cfg, gate = landing_setup(cfg, cond, controllers, gate_range_m)
     approach = run_approach(cfg, gate)
     a = approach.summary
-    out = {k: math.nan for k in RESULTS}
-    out.update(wire=0, envelope_frames_outside=0, conditions_outside=0, sim_s=a["sim_s"])
+    out = _empty(a["sim_s"])
     if a["ramp_clearance_m"] is not None:
         out["ramp_clearance_m"] = a["ramp_clearance_m"]
     if not a["reached_threshold"]:
         out["outcome"] = OUTCOMES.index({"bolter": "bolter", "diverged": "diverged"}.get(a["outcome"], "no_threshold"))
-        out["wall_s"] = time.perf_counter() - t0
         return out
     sim = approach.sim
     obs = sim.state.obs
@@ -145,5 +161,4 @@ def fly_landing(cfg: Config, rom, cond: dict, controllers: dict, gate_range_m: f
     out["envelope_frames_outside"] = int(s["envelope"]["frames_outside_total"])
     out["conditions_outside"] = len(conditions_outside(rom.artifact.meta, handover_conditions(cfg, handover)))
     out["sim_s"] = a["sim_s"] + s["frames"] * s["frame_s"]
-    out["wall_s"] = time.perf_counter() - t0
     return out

@@ -23,7 +23,7 @@ from __future__ import annotations
 import hashlib
 import json
 import zlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -83,6 +83,12 @@ class Campaign:
         cond["controller"] = self.controller_names[int(self.draws["controller"][i])]
         cond["environment_seed"] = int(self.environment_seeds[i])
         return cond
+
+    def first(self, n: int) -> "Campaign":
+        """The campaign's first n landings as a campaign of their own (the same draws)."""
+        return replace(self, landings=n, draws={k: v[:n] for k, v in self.draws.items()},
+                       environment_seeds=self.environment_seeds[:n],
+                       digest=hashlib.sha256(f"{self.digest}:first:{n}".encode()).hexdigest())
 
     def to_dict(self) -> dict:
         return {"name": self.name, "seed": self.seed, "landings": self.landings, "settings": self.settings,

@@ -48,9 +48,10 @@ def solve_level_trim(af: AirframeModel, airspeed: float, alpha: float, gamma: fl
         return [out[VEL] / 9.81, out[VEL + 2] / 9.81, out[10 + 1]]
 
     # The aero tables are piecewise linear: from a start near a kink fsolve can stall, so try a few.
+    # The residual decides: at a kink fsolve can report no progress from a root it already holds.
     for start in TRIM_STARTS:
         sol, info, ok, msg = scipy.optimize.fsolve(residual, start, full_output=True, xtol=1e-12)
-        if ok == 1 and max(abs(np.array(residual(sol)))) <= 1e-8:
+        if max(abs(np.array(residual(sol)))) <= 1e-8:
             break
     else:
         raise RuntimeError(f"no trim at {airspeed:.1f} m/s, alpha {math.degrees(alpha):.2f} deg, "
