@@ -423,7 +423,10 @@ def _bench_campaign(args) -> int:
         f"campaign, {out['landings']} landings of the default campaign's distributions with {out['workers']} workers: "
         f"{out['landings_per_min']:.0f} landings per minute ({out['wall_s']:.1f} s; 1 000 landings in "
         f"{1000 / out['landings_per_min']:.1f} min); {out['simulated_s_per_wall_s']:.0f} simulated seconds per wall second "
-        f"(gate to stop, all workers); one landing {1e3 * out['landing_wall_s_median']:.0f} ms (median, one process)"))
+        f"(gate to stop, all workers); one landing {1e3 * out['landing_wall_s_median']:.0f} ms (median, one process)"
+        + ("" if out["fullorder_landing"] is None else
+           f"\n  landing {out['fullorder_landing']} with the full-order trap: {out['fullorder_trap_wall_s']:.1f} s for the "
+           f"trap alone, {out['speedup_vs_fullorder']:.0f}x the median ROM landing (gate to stop)")))
     return 0
 
 

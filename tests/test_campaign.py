@@ -229,6 +229,18 @@ def test_same_seed_same_table_with_one_or_two_workers(tiny_straight, tmp_path):
     assert np.all(res["stopping_distance_m"][traps] > 60.0) and np.all(res["wire"][traps] >= 1)
 
 
+def test_a_dask_cluster_gives_the_same_table(tiny_straight, tmp_path):
+    from dask.distributed import LocalCluster
+
+    path, first = tiny_straight
+    cfg = load_config()
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        table, _ = run_campaign(load_campaign(str(path), cfg), cfg, tmp_path / "dask",
+                                scheduler=cluster.scheduler_address, progress=False)
+    _same_table(first, read_table(table))
+
+
 def test_a_killed_campaign_resumes_to_the_table_of_a_straight_run(tiny_straight, tmp_path):
     path, straight = tiny_straight
     out = tmp_path / "killed"
