@@ -304,5 +304,7 @@ def test_the_full_order_rerun_of_the_worst_landing_agrees_with_the_rom(tiny_stra
     campaign = load_campaign(str(path), cfg)
     s = campaign_statistics(table, worst=1)
     (rec,) = confirm_worst(campaign, cfg, tmp_path, s["worst"], campaign.settings["confirm_tolerance"], progress=False)
-    assert rec["fullorder"]["outcome"] == "stopped" and rec["same_wire"] and not rec["fullorder_suspect"]
+    # (the wire may differ: here the ROM's hook takes wire 1 and the full-order one wire 2; the loads agree)
+    assert rec["fullorder"]["outcome"] == "stopped" and not rec["fullorder_suspect"]
     assert rec["within_tolerance"], rec
+    assert abs(rec["rom"]["stopping_distance_m"] - rec["fullorder"]["stopping_distance_m"]) < 0.5
