@@ -77,6 +77,7 @@ def test_a_condition_dropped_leaves_the_others_draws_alone(tmp_path):
 
 @pytest.mark.parametrize("old, new, message", [
     ('dist = "uniform", low = 5.0', 'dist = "weibull", low = 5.0', "'weibull' is not a distribution; allowed: normal"),
+    ('dist = "uniform", low = 5.0', 'dist = ["uniform"], low = 5.0', "['uniform'] is not a distribution"),  # fuzzing
     ('lineup_error_m = { dist = "normal", mean = 0.0, std = 2.0 }',
      'lineup_error_m = { dist = "normal", mean = 0.0, std = 0.0 }', "standard deviation must be > 0"),
     ('lineup_error_m = { dist = "normal", mean = 0.0, std = 2.0 }',
@@ -210,11 +211,11 @@ def tiny_straight(tmp_path_factory):
     cfg = load_config()
     table, flown = run_campaign(load_campaign(str(path), cfg), cfg, d / "out", workers=1, progress=False)
     assert flown == 6
-    return path, read_table(table)
+    return path, read_table(table), table
 
 
 def test_same_seed_same_table_with_one_or_two_workers(tiny_straight, tmp_path):
-    path, first = tiny_straight
+    path, first, _ = tiny_straight
     cfg = load_config()
     table, _ = run_campaign(load_campaign(str(path), cfg), cfg, tmp_path / "again", workers=2, progress=False)
     again = read_table(table)
@@ -232,7 +233,7 @@ def test_same_seed_same_table_with_one_or_two_workers(tiny_straight, tmp_path):
 def test_a_dask_cluster_gives_the_same_table(tiny_straight, tmp_path):
     from dask.distributed import LocalCluster
 
-    path, first = tiny_straight
+    path, first, _ = tiny_straight
     cfg = load_config()
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                       dashboard_address=None) as cluster:
@@ -242,7 +243,7 @@ def test_a_dask_cluster_gives_the_same_table(tiny_straight, tmp_path):
 
 
 def test_a_killed_campaign_resumes_to_the_table_of_a_straight_run(tiny_straight, tmp_path):
-    path, straight = tiny_straight
+    path, straight, _ = tiny_straight
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "hil.cli", "campaign", str(path), "--out", str(out), "--workers", "1", "--confirm", "0",
            "--json"]
@@ -284,8 +285,29 @@ def test_a_file_that_is_not_a_table_is_refused(tmp_path):
         read_table(tmp_path / "missing.h5")
 
 
+@pytest.mark.parametrize("edit, message", [
+    (lambda fh: fh.attrs.__setitem__("campaign", '{"name": "torn'), "attribute 'campaign' missing or not JSON"),
+    (lambda fh: fh.attrs.__setitem__("controllers", "[]"), "'controllers' must be a non-empty list"),
+    (lambda fh: fh["results/outcome"].__setitem__(0, 99), "/results/outcome outside 0..7"),
+    (lambda fh: fh["conditions/controller"].__setitem__(0, 5), "/conditions/controller outside 0..1"),
+    (lambda fh: fh.__delitem__("results/wire"), "/results holds"),
+])
+def test_a_damaged_table_is_refused_naming_what_is_wrong(tiny_straight, tmp_path, edit, message):
+    import h5py
+    import shutil
+
+    from hil.campaign.execute import TABLE_FILE
+
+    path = tmp_path / TABLE_FILE
+    shutil.copy(tiny_straight[2], path)
+    with h5py.File(path, "r+") as fh:  # found by fuzzing: torn JSON attributes, indices out of range
+        edit(fh)
+    with pytest.raises(DatasetError, match=message.replace("(", r"\(").replace(".", r"\.")):
+        read_table(path)
+
+
 def test_statistics_of_a_table(tiny_straight):
-    _, table = tiny_straight
+    _, table, _ = tiny_straight
     s = campaign_statistics(table, worst=3)
     assert sum(s["outcomes"].values()) == 6 == s["landings"]
     hook = s["loads"]["peak_hook_load_10hz_kN"]
@@ -299,7 +321,7 @@ def test_statistics_of_a_table(tiny_straight):
 def test_the_full_order_rerun_of_the_worst_landing_agrees_with_the_rom(tiny_straight, tmp_path):
     from hil.campaign.confirm import confirm_worst
 
-    path, table = tiny_straight
+    path, table, _ = tiny_straight
     cfg = load_config()
     campaign = load_campaign(str(path), cfg)
     s = campaign_statistics(table, worst=1)

@@ -20,7 +20,7 @@ from rom.dataset import DatasetError, read_run
 
 HANGS = DATA_DIR.parents[2] / "tests" / "data" / "hdf5_hangs.h5"
 BUDGET = {"rom_artifact": 25, "rom_artifact_resigned": 25, "dataset_run": 40, "model_toml": 60, "sweep_toml": 150,
-          "hil_toml": 150}
+          "hil_toml": 150, "campaign_toml": 300, "campaign_table": 40}
 
 
 @pytest.mark.parametrize("name", list(targets()))

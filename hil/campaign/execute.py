@@ -61,14 +61,33 @@ def chunks_of(campaign: Campaign) -> list[range]:
     return [range(s, min(s + c, campaign.landings)) for s in range(0, campaign.landings, c)]
 
 
-def _read_chunk(path: Path, campaign: Campaign, span: range) -> list | None:
+INTEGER_RESULTS = ("outcome", "wire", "envelope_frames_outside", "conditions_outside")
+
+
+def _row_ok(row) -> bool:
+    """A result row as fly_landing makes it: every RESULTS value a number (the integer ones whole and
+    in range), `error` None or text."""
+    if not isinstance(row, dict) or set(row) != {*RESULTS, "error"}:
+        return False
+    if not (row["error"] is None or isinstance(row["error"], str)):
+        return False
+    for k in RESULTS:
+        v = row[k]
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            return False
+        if k in INTEGER_RESULTS and (not isinstance(v, int) or not 0 <= v < 2**31):
+            return False
+    return row["outcome"] < len(OUTCOMES)
+
+
+def read_chunk(path: Path, campaign: Campaign, span: range) -> list | None:
     """The chunk's rows if the file holds this chunk of this campaign whole; else None."""
     try:
-        data = json.loads(path.read_text())
+        data = json.loads(path.read_bytes())
         rows = data["rows"]
         ok = (data["digest"] == campaign.digest and data["start"] == span.start and isinstance(rows, list)
-              and len(rows) == len(span) and all(isinstance(r, dict) and set(r) == {*RESULTS, "error"} for r in rows))
-    except (OSError, ValueError, KeyError, TypeError):
+              and len(rows) == len(span) and all(_row_ok(r) for r in rows))
+    except (OSError, ValueError, KeyError, TypeError, RecursionError):
         return None
     return rows if ok else None
 
@@ -113,7 +132,7 @@ def run_campaign(campaign: Campaign, cfg: Config, out_dir, workers: int = 1, sch
     for k, span in enumerate(spans):
         path = chunk_path(out, k)
         if path.exists():
-            got = _read_chunk(path, campaign, span)
+            got = read_chunk(path, campaign, span)
             if got is None:
                 say(f"campaign: {path} is not a whole chunk of this campaign; running its landings again")
             else:
@@ -207,16 +226,66 @@ def write_table(path: Path, campaign: Campaign, head: dict, rows: list) -> None:
         g.create_dataset("environment_seed", data=campaign.environment_seeds)
         r = fh.create_group("results")
         for k, unit in RESULTS.items():
-            kind = np.int64 if k in ("outcome", "wire", "envelope_frames_outside", "conditions_outside") else float
+            kind = np.int64 if k in INTEGER_RESULTS else float
             d = r.create_dataset(k, data=np.array([row[k] for row in rows], dtype=kind))
             d.attrs["meaning"] = unit
 
     write_bytes_atomic(path, h5_image(build))
 
 
+TEXT_ATTRS = ("schema", "name", "digest", "code_version", "model_hash", "rom")
+JSON_ATTRS = {"campaign": dict, "versions": dict, "outcomes": list, "controllers": list, "errors": dict}
+
+
+def _table_errors(attrs: dict, data: dict) -> list[str]:
+    """What is wrong with a table read back (empty: nothing)."""
+    bad = [f"attribute {k!r} missing or not text" for k in TEXT_ATTRS if not isinstance(attrs.get(k), str)]
+    if not isinstance(attrs.get("seed"), (int, np.integer)):
+        bad.append("attribute 'seed' missing or not an integer")
+    for k, kind in JSON_ATTRS.items():
+        try:
+            attrs[k] = json.loads(attrs[k])
+        except (KeyError, TypeError, ValueError, RecursionError):
+            bad.append(f"attribute {k!r} missing or not JSON")
+            continue
+        if not isinstance(attrs[k], kind):
+            bad.append(f"attribute {k!r} is not a JSON {kind.__name__}")
+    if bad:
+        return bad
+    if attrs["outcomes"] != list(OUTCOMES):
+        bad.append(f"outcomes {attrs['outcomes']!r}; this version reads {list(OUTCOMES)}")
+    names = attrs["controllers"]
+    if not names or not all(isinstance(c, str) for c in names):
+        bad.append("attribute 'controllers' must be a non-empty list of names")
+    if not all(isinstance(k, str) and k.isdigit() and isinstance(v, str) for k, v in attrs["errors"].items()):
+        bad.append("attribute 'errors' must map landing indices to messages")
+    want = {"conditions": set(CONDITION_COLUMNS), "results": set(RESULTS)}
+    for group, cols in data.items():
+        if set(cols) != want[group]:
+            bad.append(f"/{group} holds {sorted(cols)}; expected {sorted(want[group])}")
+    if bad:
+        return bad
+    columns = [(g, k, v) for g, cols in data.items() for k, v in cols.items()]
+    n = {v.shape for _, _, v in columns}
+    if len(n) != 1 or len(next(iter(n))) != 1:
+        return [f"columns of unequal length or not 1-D: {sorted(n)}"]
+    for g, k, v in columns:
+        integer = k in INTEGER_RESULTS or k in ("controller", "environment_seed")
+        if v.dtype.kind not in ("iu" if integer else "iuf"):
+            bad.append(f"/{g}/{k}: {v.dtype} values; expected {'integers' if integer else 'numbers'}")
+    if bad:
+        return bad
+    outcome, controller = data["results"]["outcome"], data["conditions"]["controller"]
+    if outcome.size and (outcome.min() < 0 or outcome.max() >= len(OUTCOMES)):
+        bad.append(f"/results/outcome outside 0..{len(OUTCOMES) - 1}")
+    if controller.size and (controller.min() < 0 or controller.max() >= len(names)):
+        bad.append(f"/conditions/controller outside 0..{len(names) - 1} (the controllers attribute)")
+    return bad
+
+
 def read_table(path) -> dict:
     """A campaign table: {"attrs", "conditions": {name: array}, "results": {name: array}};
-    DatasetError naming the file if it is not one."""
+    DatasetError naming the file and what is wrong if it is not one."""
     import h5py
 
     from rom.hdf5_probe import probe
@@ -233,14 +302,16 @@ def read_table(path) -> dict:
             if attrs.get("schema") != TABLE_SCHEMA:
                 raise DatasetError(f"{path}: not a campaign table (schema {attrs.get('schema')!r}, expected "
                                    f"{TABLE_SCHEMA!r})")
-            data = {g: {k: fh[g][k][()] for k in fh[g]} for g in ("conditions", "results")}
-    except (OSError, KeyError) as exc:
+            data = {}
+            for g in ("conditions", "results"):
+                if not isinstance(fh.get(g), h5py.Group):
+                    raise DatasetError(f"{path}: no group /{g}: not a campaign table")
+                data[g] = {k: np.asarray(fh[g][k][()]) for k in fh[g] if isinstance(fh[g][k], h5py.Dataset)}
+    except (OSError, KeyError, TypeError, ValueError, UnicodeDecodeError) as exc:
         raise DatasetError(f"{path}: not a readable campaign table ({exc})") from None
-    n = {len(v) for g in data.values() for v in g.values()}
-    if len(n) != 1 or set(data["results"]) != set(RESULTS):
-        raise DatasetError(f"{path}: columns of unequal length or missing; expected {', '.join(RESULTS)}")
-    for k in ("campaign", "versions", "outcomes", "controllers", "errors"):
-        attrs[k] = json.loads(attrs[k])
+    bad = _table_errors(attrs, data)
+    if bad:
+        raise DatasetError(f"{path}: not a campaign table this version reads: {'; '.join(bad)}")
     return {"attrs": attrs, **data}
 
 

@@ -111,10 +111,12 @@ def summary_markdown(table: dict, summary: dict, confirm: list, command: str) ->
     lines += ["", f"Wires caught: {', '.join(f'wire {w}: {n}' for w, n in s['wires'].items())}."
               + (f" Other outcomes: {other}." if other else "")
               + "".join(f" Landing {f['index']} failed: {f['error']}." for f in s["failures"]),
-              f"Ramp clearance: least {s['ramp_clearance_m']['min']:.2f} m, 1st percentile "
-              f"{s['ramp_clearance_m']['p1']:.2f} m. Touchdown sink rate {s['touchdown']['touchdown_sink_rate_mps']['mean']:.2f}"
-              f" ± {s['touchdown']['touchdown_sink_rate_mps']['std']:.2f} m/s; hook off the centreline "
-              f"{s['touchdown']['touchdown_off_centre_m']['mean']:.2f} ± {s['touchdown']['touchdown_off_centre_m']['std']:.2f} m.",
+              f"Ramp clearance: least {_fmt(s['ramp_clearance_m']['min'], '.2f')} m, 1st percentile "
+              f"{_fmt(s['ramp_clearance_m']['p1'], '.2f')} m. Touchdown sink rate "
+              f"{_fmt(s['touchdown']['touchdown_sink_rate_mps']['mean'], '.2f')} ± "
+              f"{_fmt(s['touchdown']['touchdown_sink_rate_mps']['std'], '.2f')} m/s; hook off the centreline "
+              f"{_fmt(s['touchdown']['touchdown_off_centre_m']['mean'], '.2f')} ± "
+              f"{_fmt(s['touchdown']['touchdown_off_centre_m']['std'], '.2f')} m.",
               "", "## Peak loads", "", "| load | landings | mean | median | 90 % | 99 % | max |", "|---|---|---|---|---|---|---|"]
     for key, d in s["loads"].items():
         if d["n"]:

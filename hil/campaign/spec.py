@@ -139,7 +139,7 @@ def _parse_dist(name: str, raw, src: str, controllers: tuple) -> dict | float:
     if not isinstance(raw, dict):
         raise _error(src, where, f"{raw!r}: give a number or a table {{dist = ..., ...}}")
     dist = raw.get("dist")
-    if dist not in DISTS:
+    if not isinstance(dist, str) or dist not in DISTS:
         raise _error(src, f"{where}.dist", f"{dist!r} is not a distribution; allowed: {', '.join(DISTS)}")
     if name == "controller" and dist != "empirical":
         raise _error(src, f"{where}.dist", "the controller is drawn from an empirical table of controller names")

@@ -50,6 +50,13 @@ def exceedance(values: np.ndarray) -> dict:
     return {"x": xs.tolist(), "p": (above / n).tolist(), "low": lo, "high": hi}
 
 
+def _spread(values: np.ndarray, figures) -> dict:
+    """figures(v) of the finite values v, as floats; None for each if there are none."""
+    v = values[np.isfinite(values)]
+    keys = figures(np.zeros(1))
+    return {k: (float(x) if v.size else None) for k, x in (figures(v) if v.size else keys).items()}
+
+
 def campaign_statistics(table: dict, worst: int = 10) -> dict:
     """The figures of a campaign table (execute.read_table)."""
     res, cond = table["results"], table["conditions"]
@@ -96,9 +103,7 @@ def campaign_statistics(table: dict, worst: int = 10) -> dict:
         "rom_envelope": {"landings_monitor_fired": rate(int(fired.sum()), n),
                          "traps_monitor_fired": rate(int((fired & trapped).sum()), int(trapped.sum())),
                          "landings_conditions_outside": rate(int(np.sum(res["conditions_outside"] > 0)), n)},
-        "ramp_clearance_m": {"min": float(np.nanmin(res["ramp_clearance_m"])),
-                             "p1": float(np.nanquantile(res["ramp_clearance_m"], 0.01))},
-        "touchdown": {k: {"mean": float(np.nanmean(res[k])), "std": float(np.nanstd(res[k])),
-                          "max_abs": float(np.nanmax(np.abs(res[k])))}
+        "ramp_clearance_m": _spread(res["ramp_clearance_m"], lambda v: {"min": v.min(), "p1": np.quantile(v, 0.01)}),
+        "touchdown": {k: _spread(res[k], lambda v: {"mean": v.mean(), "std": v.std(), "max_abs": np.abs(v).max()})
                       for k in ("touchdown_sink_rate_mps", "touchdown_off_centre_m")},
     }

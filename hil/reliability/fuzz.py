@@ -359,6 +359,69 @@ def _artifact_structured_make(scratch: Path):
     return feed, lambda: None
 
 
+def _campaign_make(scratch: Path):
+    from ..campaign.spec import load_campaign
+    from ..config import load_config
+
+    cfg = load_config()
+    return _file_feed(scratch / "campaign.toml", lambda p: load_campaign(str(p), cfg)), lambda: None
+
+
+def _campaign_tiny(scratch: Path):
+    """A two-landing campaign (one chunk) and a chunk of made-up rows for it."""
+    from ..campaign.landing import RESULTS
+    from ..campaign.spec import SHIPPED_DIR, load_campaign
+
+    path = scratch / "tiny_campaign.toml"
+    path.write_text((SHIPPED_DIR / "small.toml").read_text().replace("landings = 24", "landings = 2")
+                    .replace("chunk_landings = 4", "chunk_landings = 2"))
+    campaign = load_campaign(str(path))
+    rows = [{**{k: 1.5 for k in RESULTS}, "outcome": i, "wire": 1, "envelope_frames_outside": 0,
+             "conditions_outside": 0, "error": None if i == 0 else "RuntimeError: no trim"} for i in range(2)]
+    return campaign, rows
+
+
+def _chunk_seeds(scratch: Path) -> list[bytes]:
+    campaign, rows = _campaign_tiny(scratch)
+    return [json.dumps({"digest": campaign.digest, "start": 0, "rows": rows}).encode()]
+
+
+def _chunk_make(scratch: Path):
+    """A campaign's chunk file on resume (read_chunk), and the table made from what it accepts."""
+    from ..campaign.execute import read_chunk, read_table, write_table
+
+    campaign, _ = _campaign_tiny(scratch)
+    head = {"campaign": campaign.to_dict(), "code_version": "fuzz", "model_hash": "fuzz", "rom": "fuzz",
+            "versions": {}}
+
+    def feed(data: bytes) -> None:
+        path = scratch / "chunk-00000.json"
+        path.write_bytes(data)
+        rows = read_chunk(path, campaign, range(0, 2))
+        if rows is None:
+            raise Refused("not a whole chunk of this campaign")
+        write_table(scratch / "table.h5", campaign, head, rows)
+        read_table(scratch / "table.h5")
+    return feed, lambda: None
+
+
+def _table_seeds(scratch: Path) -> list[bytes]:
+    from ..campaign.execute import write_table
+
+    campaign, rows = _campaign_tiny(scratch)
+    head = {"campaign": campaign.to_dict(), "code_version": "fuzz", "model_hash": "fuzz", "rom": "fuzz",
+            "versions": {}}
+    write_table(scratch / "seed_table.h5", campaign, head, rows)
+    return [(scratch / "seed_table.h5").read_bytes()]
+
+
+def _table_make(scratch: Path):
+    from ..campaign.execute import read_table
+    from ..campaign.statistics import campaign_statistics
+
+    return _file_feed(scratch / "landings.h5", lambda p: campaign_statistics(read_table(p))), lambda: None
+
+
 def _toml_seed(path: Path) -> list[bytes]:
     return [path.read_bytes()]
 
@@ -372,6 +435,7 @@ def targets() -> dict[str, Target]:
 
     PROBE.timeout_s = PROBE_S
 
+    from ..campaign.spec import SHIPPED_DIR as CAMPAIGN_DIR
     from ..datagen.sweep import SHIPPED_DIR
     from ..links.payloads import PayloadError
 
@@ -391,6 +455,12 @@ def targets() -> dict[str, Target]:
         Target("sweep_toml", "sweep files (load_sweep)", (ConfigError,),
                lambda _s: _toml_seed(SHIPPED_DIR / "small.toml"), _sweep_make),
         Target("dataset_run", "HDF5 run files (read_run)", (DatasetError,), _run_seeds, _run_make),
+        Target("campaign_toml", "campaign files (load_campaign)", (ConfigError,),
+               lambda _s: _toml_seed(CAMPAIGN_DIR / "small.toml"), _campaign_make),
+        Target("campaign_chunk", "a campaign's chunk files on resume (read_chunk, then the table made from them)",
+               (Refused,), _chunk_seeds, _chunk_make),
+        Target("campaign_table", "campaign tables (read_table, then their statistics)", (DatasetError,),
+               _table_seeds, _table_make),
         Target("rom_artifact", "ROM artifact files (load_artifact + the runtime model: load_rom)",
                (ArtifactError, ConfigError), _artifact_seeds, _artifact_make),
         Target("rom_artifact_resigned", "ROM artifacts edited behind a made-right checksum (load_rom)",
