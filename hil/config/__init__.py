@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from . import files
-from .schema import ConfigError, validate
+from .schema import ConfigError, validate, without_defaults
 
 DATA_DIR = Path(__file__).parent / "data"
 SECTIONS = ("aircraft", "control", "carrier", "environment", "scenario", "arresting_gear", "landing_gear", "hook")
@@ -76,7 +76,7 @@ class Config:
             h = hashlib.sha256()
             for name in (*SECTIONS, "aero"):
                 h.update(name.encode())
-                h.update(repr(_canonical(getattr(self, name))).encode())
+                h.update(repr(_canonical(without_defaults(getattr(self, name), SCHEMAS.get(name)))).encode())
             object.__setattr__(self, "_digest", h.hexdigest())
         return self.__dict__["_digest"]
 

@@ -30,7 +30,7 @@ AIRCRAFT = {
         "mean_chord_m": F("float", 0.01, 100.0),
         "span_m": F("float", 0.1, 200.0),
     },
-    "aero": {"tables": F("str"), "moment_reference_m": vec3()},
+    "aero": {"tables": F("str"), "moment_reference_m": F("floats", -100.0, 100.0, length=3, default=(0.0, 0.0, 0.0))},
     "engine": {
         "thrust_mil_N": F("float", 0.0, 1.0e7),
         "spool_time_constant_s": F("float", 1.0e-3, 60.0),

@@ -34,6 +34,13 @@ class Field:
     min_length: int = 1
     choices: tuple[str, ...] | None = None
     increasing: bool = False
+    default: Any = None  # the value of an optional key (None: the key is required); a tuple for a list
+
+    def is_default(self, value: Any) -> bool:
+        """Whether value is this optional key's default (configuration digests leave such keys out)."""
+        if self.default is None:
+            return False
+        return (list(value) == list(self.default)) if isinstance(self.default, tuple) else value == self.default
 
     def allowed(self) -> str:
         if self.kind == "bool":
@@ -132,6 +139,10 @@ def _validate_table(data: Any, schema: dict, filename: str, prefix: str) -> dict
     out = {}
     for key, sub in schema.items():
         dotted = f"{prefix}.{key}" if prefix else key
+        if key not in data and isinstance(sub, Field) and sub.default is not None:
+            default = list(sub.default) if isinstance(sub.default, tuple) else sub.default
+            out[key] = _check_leaf(default, sub, f"{filename}: key {dotted!r}")
+            continue
         if key not in data:
             what = sub.allowed() if isinstance(sub, Field) else "a table"
             raise ConfigError(f"{filename}: missing key {dotted!r}; expected {what}")
@@ -145,3 +156,13 @@ def _validate_table(data: Any, schema: dict, filename: str, prefix: str) -> dict
 def validate(data: dict, schema: dict, filename: str) -> dict:
     """Validate parsed TOML `data` against `schema`; return a clean copy (floats as float)."""
     return _validate_table(data, schema, filename, "")
+
+
+def without_defaults(data: Any, schema: Any) -> Any:
+    """data less its optional keys that hold their defaults (what identifies a configuration: adding
+    an optional key leaves the digests of the configurations that do not use it unchanged)."""
+    if not isinstance(schema, dict) or not isinstance(data, dict):
+        return data
+    return {k: without_defaults(v, schema.get(k)) for k, v in data.items()
+            if not (isinstance(schema.get(k), Field) and schema[k].is_default(v))}
+
