@@ -39,6 +39,17 @@ def test_missing_key(cfg_dir):
         load_config(cfg_dir)
 
 
+def test_an_optional_key_left_out_takes_its_default_and_keeps_the_digest(cfg_dir):
+    shipped = load_config()
+    line = next(x for x in (cfg_dir / "aircraft.toml").read_text().splitlines() if x.startswith("moment_reference_m"))
+    _edit(cfg_dir / "aircraft.toml", line, "")  # an aircraft file from before the key came in
+    older = load_config(cfg_dir)
+    assert older.aircraft["aero"]["moment_reference_m"] == [0.0, 0.0, 0.0]
+    assert older.digest() == shipped.digest()  # the ROM's and the datasets' model hashes still match
+    moved = shipped.with_value("aircraft", "aero.moment_reference_m", [0.1, 0.0, 0.0])
+    assert moved.digest() != shipped.digest()  # away from its default it is part of the model
+
+
 def test_wrong_type(cfg_dir):
     _edit(cfg_dir / "environment.toml", "seed = 1", 'seed = "one"')
     with pytest.raises(ConfigError, match=r"environment.toml: key 'seed': expected an integer"):
