@@ -370,6 +370,9 @@ def cmd_campaign(args) -> int:
     from .campaign.spec import load_campaign
     from .campaign.statistics import campaign_statistics
 
+    if args.seed is not None:
+        raise ConfigError("--seed has no effect on a campaign: each landing draws its environment seed from the "
+                          "campaign's seed; change the campaign file's seed instead")
     cfg = _load(args)
     campaign = load_campaign(args.campaign, cfg)
     n_confirm = campaign.settings["confirm_worst"] if args.confirm is None else args.confirm

@@ -108,6 +108,8 @@ def test_the_cli_reports_a_bad_campaign_and_exits_2(tmp_path, capsys):
     assert "'gamma' is not a distribution" in capsys.readouterr().err
     assert main(["campaign", "nonesuch", "--out", str(tmp_path / "o")]) == 2
     assert "not a shipped campaign (default, small)" in capsys.readouterr().err
+    assert main(["campaign", "small", "--seed", "3", "--out", str(tmp_path / "o")]) == 2
+    assert "--seed has no effect on a campaign" in capsys.readouterr().err
 
 
 def test_the_shipped_default_campaign_has_1000_landings_inside_the_rom_training_ranges():
