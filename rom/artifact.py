@@ -19,7 +19,7 @@ import h5py
 import numpy as np
 
 from .dataset import group_checksum, replace_atomic, tmp_beside
-from .hdf5_probe import probe
+from .hdf5_probe import require_readable
 
 ARTIFACT_SCHEMA = "tailhook.rom/1"
 ARTIFACT_KINDS = ("pod", "neural")
@@ -129,11 +129,8 @@ def _read_components(path: Path, fh) -> dict[str, dict[str, np.ndarray]]:
 def load_artifact(path, kind: str | None = None) -> Artifact:
     """Read and verify an artifact (schema, kind, checksum, layout); kind, when given, must match."""
     path = Path(path)
-    if not path.is_file():
-        raise ArtifactError(f"{path}: artifact file missing; expected a file written by save_artifact")
-    unreadable = probe(path)
-    if unreadable is not None:
-        raise ArtifactError(f"{path}: not a readable HDF5 artifact (truncated, corrupt or another format): {unreadable}")
+    require_readable(path, ArtifactError, "artifact file missing; expected a file written by save_artifact",
+                     "not a readable HDF5 artifact (truncated, corrupt or another format)")
     try:
         with h5py.File(path, "r") as fh:
             schema = fh.attrs.get("schema")

@@ -33,7 +33,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from .hdf5_probe import probe
+from .hdf5_probe import require_readable
 
 DATASET_SCHEMA = "tailhook.dataset/1"
 MANIFEST_SCHEMA = "tailhook.manifest/1"
@@ -173,11 +173,7 @@ def verify_run(path: Path, run_id: str | None = None) -> str:
     file and what is wrong."""
     path = Path(path)
     run_id = run_id or path.stem
-    if not path.is_file():
-        raise DatasetError(f"{path}: run file missing")
-    unreadable = probe(path)
-    if unreadable is not None:
-        raise DatasetError(f"{path}: not a readable HDF5 run file (truncated or corrupt): {unreadable}")
+    require_readable(path, DatasetError, "run file missing", "not a readable HDF5 run file (truncated or corrupt)")
     try:
         with h5py.File(path, "r") as fh:
             schema = fh.attrs.get("schema")

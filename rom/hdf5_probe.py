@@ -107,3 +107,13 @@ atexit.register(PROBE.close)
 def probe(path: Path) -> str | None:
     """The shared probe's answer for path: None when libhdf5 reads it whole, else why not."""
     return PROBE.check(path)
+
+
+def require_readable(path: Path, error: type, missing: str, unreadable: str) -> None:
+    """Before reading an HDF5 file: error(f"{path}: {missing}") if there is no file at path,
+    error(f"{path}: {unreadable}: <why>") if libhdf5 does not read it whole (the probe's answer)."""
+    if not Path(path).is_file():
+        raise error(f"{path}: {missing}")
+    why = probe(path)
+    if why is not None:
+        raise error(f"{path}: {unreadable}: {why}")

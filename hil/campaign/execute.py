@@ -287,14 +287,11 @@ def read_table(path) -> dict:
     DatasetError naming the file and what is wrong if it is not one."""
     import h5py
 
-    from rom.hdf5_probe import probe
+    from rom.hdf5_probe import require_readable
 
     path = Path(path)
-    if not path.is_file():
-        raise DatasetError(f"{path}: no campaign table here (tailhook campaign writes it when every landing is done)")
-    unreadable = probe(path)
-    if unreadable is not None:
-        raise DatasetError(f"{path}: not a readable HDF5 file (truncated or corrupt): {unreadable}")
+    require_readable(path, DatasetError, "no campaign table here (tailhook campaign writes it when every landing is "
+                     "done)", "not a readable HDF5 file (truncated or corrupt)")
     try:
         with h5py.File(path, "r") as fh:
             attrs = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in fh.attrs.items()}

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-from ..config import Config, ConfigError, _read_toml
+from ..config import Config, ConfigError, _read_toml, resolve_shipped
 from ..config.schema import Field, validate
 
 CAMPAIGN_SCHEMA = "tailhook.campaign/1"
@@ -97,12 +97,7 @@ class Campaign:
 
 def resolve_campaign_path(spec: str) -> Path:
     """A campaign file path, or the name of a shipped campaign."""
-    if spec in SHIPPED:
-        return SHIPPED_DIR / f"{spec}.toml"
-    path = Path(spec)
-    if not path.exists():
-        raise ConfigError(f"campaign {spec!r}: no such file, and not a shipped campaign ({', '.join(SHIPPED)})")
-    return path
+    return resolve_shipped(spec, SHIPPED, SHIPPED_DIR, "campaign")
 
 
 def _error(src: str, key: str, msg: str) -> ConfigError:

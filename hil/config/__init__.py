@@ -89,6 +89,16 @@ def _canonical(x: Any) -> Any:
     return x
 
 
+def resolve_shipped(spec: str, shipped: tuple, directory: Path, what: str) -> Path:
+    """The TOML file a `what` spec names: a shipped one's name (in directory) or a path."""
+    if spec in shipped:
+        return directory / f"{spec}.toml"
+    path = Path(spec)
+    if not path.exists():
+        raise ConfigError(f"{what} {spec!r}: no such file, and not a shipped {what} ({', '.join(shipped)})")
+    return path
+
+
 def _read_toml(path: Path) -> dict:
     try:
         with open(path, "rb") as fh:

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import qmc
 
-from ..config import ConfigError, _read_toml
+from ..config import ConfigError, _read_toml, resolve_shipped
 from ..config.schema import Field, validate
 from .cases import COMPONENT_PARTS, INTEGER_KEYS, LANDING_KEYS
 from .paths import PATH_KEYS, THROAT_KEYS
@@ -75,12 +75,7 @@ class Sweep:
 
 def resolve_sweep_path(spec: str) -> Path:
     """A sweep file path, or the name of a shipped sweep."""
-    if spec in SHIPPED:
-        return SHIPPED_DIR / f"{spec}.toml"
-    path = Path(spec)
-    if not path.exists():
-        raise ConfigError(f"sweep {spec!r}: no such file, and not a shipped sweep ({', '.join(SHIPPED)})")
-    return path
+    return resolve_shipped(spec, SHIPPED, SHIPPED_DIR, "sweep")
 
 
 def _error(src: str, key: str, msg: str) -> ConfigError:
