@@ -173,3 +173,22 @@ def test_a_hook_in_the_air_rests_on_its_stop_and_a_pulled_hook_lines_up_with_its
     w, arm = st.wrench, m.pivot_b
     np.testing.assert_allclose(w[:3], pull, rtol=1e-12)
     np.testing.assert_allclose(w[3:], np.cross(arm, pull) - np.array([0.0, hold, 0.0]), rtol=0, atol=1e-6 * lever)
+
+
+def test_the_lumped_purchase_line_has_the_full_order_lines_nodes():
+    """Each side's lumped purchase-cable nodes sit where the full-order builder puts that side's
+    below-deck line (fullorder/components/arresting_gear.py), so the two lines are equally long."""
+    from fullorder.components.arresting_gear import add_arresting_gear
+    from fullorder.model import ModelBuilder
+    from rom.lumped.arresting_gear import purchase_line_rest_m
+
+    gear = load_config().arresting_gear
+    b = ModelBuilder()
+    parts = add_arresting_gear(b, gear, 0.0, 0.0)
+    model = b.build()
+    rest = purchase_line_rest_m(gear)
+    for cable in parts.sheave_cables:
+        first = model.sheave_cables.nodes[cable, 1]  # the line's node below the sheave
+        line = model.x0[first:first + rest.size, 0] - model.x0[first, 0]
+        np.testing.assert_allclose(line, rest, atol=1e-12)
+    assert rest[-1] == pytest.approx(gear["purchase_cable"]["below_deck_length_m"])

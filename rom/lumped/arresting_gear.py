@@ -75,11 +75,13 @@ CROSSHEAD_GAP_M = 2.0  # the anchor damper's 0.5 m and the 1.5 m dead end, from 
 
 def purchase_line_rest_m(gear: dict) -> np.ndarray:
     """(n,) m: the nodes' places along the unfolded below-deck line of the full-order builder, from
-    below the deck sheave: node 0 there, node 1 past the sheave damper's 0.5 m, then the line's bars
-    (the first one shortened by that 0.5 m)."""
+    below the deck sheave: node 0 there, node 1 past the sheave damper's 0.5 m, then the line's bars,
+    the first one from there to the end of the line's second segment (the builder moves node 1 up to
+    the damper and leaves node 2 where it was), so that the line is below_deck_length_m long."""
     pc = gear["purchase_cable"]
-    bars = np.full(pc["segments"] - 1, pc["below_deck_length_m"] / pc["segments"])
-    bars[0] -= 0.5
+    seg = pc["below_deck_length_m"] / pc["segments"]
+    bars = np.full(pc["segments"] - 1, seg)
+    bars[0] = 2.0 * seg - 0.5
     return np.concatenate([[0.0, 0.5], 0.5 + np.cumsum(bars)])
 
 
