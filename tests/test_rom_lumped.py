@@ -180,13 +180,12 @@ def test_the_lumped_purchase_line_has_the_full_order_lines_nodes():
     below-deck line (fullorder/components/arresting_gear.py), so the two lines are equally long."""
     from fullorder.components.arresting_gear import add_arresting_gear
     from fullorder.model import ModelBuilder
-    from rom.lumped.arresting_gear import purchase_line_rest_m
 
     gear = load_config().arresting_gear
     b = ModelBuilder()
     parts = add_arresting_gear(b, gear, 0.0, 0.0)
     model = b.build()
-    rest = purchase_line_rest_m(gear)
+    rest = _model().line_rest_m
     for cable in parts.sheave_cables:
         first = model.sheave_cables.nodes[cable, 1]  # the line's node below the sheave
         line = model.x0[first:first + rest.size, 0] - model.x0[first, 0]

@@ -41,6 +41,7 @@ from ..model import ModelBuilder
 GRAVITY_MPS2 = 9.80665
 BELOW_DECK_M = 5.0  # depth of the unfolded below-deck line (bookkeeping only)
 BREAKAWAY_M = 0.005  # payout over which the crosshead leaves its battery stop
+DAMPER_LENGTH_M = 0.5  # the deck-sheave and anchor dampers' length in their purchase cable
 
 
 @dataclass(frozen=True)
@@ -113,6 +114,16 @@ def _pendant_stations(gear: dict, y_fine: float) -> np.ndarray:
     return ys
 
 
+def purchase_line_m(gear: dict) -> np.ndarray:
+    """(segments + 1,) m: the places of a purchase cable's below-deck nodes along the unfolded line,
+    from below the deck sheave: node 0 there, node 1 past the deck-sheave damper (DAMPER_LENGTH_M, in
+    place of the first segment), then the ends of the second to the last segment, so that the line is
+    below_deck_length_m long (the anchor damper follows the last node)."""
+    pc = gear["purchase_cable"]
+    seg = pc["below_deck_length_m"] / pc["segments"]
+    return np.concatenate([[0.0, DAMPER_LENGTH_M], np.arange(2, pc["segments"] + 1) * seg])
+
+
 def damper_table(d: dict, ea_over_l: float):
     """Elongation -> force of a preloaded yielding damper in a cable: stiff to the preload, then its
     soft stiffness over the stroke, then stiff again at the stop; slack below zero."""
@@ -155,16 +166,15 @@ def add_arresting_gear(b: ModelBuilder, gear: dict, x_wire_m: float, y_fine_m: f
     for side, terminal in ((-1.0, nodes[0]), (1.0, nodes[-1])):
         sheave = np.array([x_wire_m, side * l0, z])
         line = []
-        for k in range(pc["segments"] + 2):  # +1 node for the sheave damper's far end, +1 for the anchor damper's
-            x = origin[0] + min(k, pc["segments"]) * seg + (0.5 if k == pc["segments"] + 1 else 0.0)
+        stations = purchase_line_m(gear)
+        for k in range(pc["segments"] + 2):  # the line's nodes, then the anchor damper's far end
+            x = origin[0] + stations[k] if k <= pc["segments"] else origin[0] + stations[-1] + DAMPER_LENGTH_M
             nd = b.add_node((x, 0.0, BELOW_DECK_M), 3)
             b.fix(nd, (1, 2))
             line.append(nd)
         b.add_mass(line[0], 0.25 * seg * pc["linear_density_kg_m"])
         cables.append(b.add_sheave_cable(terminal, line[0], sheave, origin, axis, pc["axial_stiffness_N"],
                                          damping=pc["axial_damping_N_s"]))
-        # Deck-sheave damper right below the sheave, in place of the first bar's first half metre.
-        b.nodes[line[1]] = b.nodes[line[0]] + np.array([0.5, 0.0, 0.0])
         sd = gear["sheave_damper"]
         x_t, f_t = damper_table(sd, ea_l)
         b.add_spring(line[0], line[1], x_t, f_t, damping=sd["damping_N_s2_m2"], exponent=2.0,
@@ -174,7 +184,6 @@ def add_arresting_gear(b: ModelBuilder, gear: dict, x_wire_m: float, y_fine_m: f
                       damping=pc["axial_damping_N_s"], tension_only=True)
         ad = gear["anchor_damper"]
         x_t, f_t = damper_table(ad, ea_l)
-        b.nodes[line[-1]] = b.nodes[line[-2]] + np.array([0.5, 0.0, 0.0])
         b.add_spring(line[-2], line[-1], x_t, f_t, damping=ad["damping_N_s2_m2"], exponent=2.0,
                      shortening_ratio=ad["return_ratio"])
         # Dead end into the crosshead: taut rope, 1.5 m.

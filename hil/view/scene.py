@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rom.lumped.arresting_gear import purchase_line_rest_m
+from fullorder.components.arresting_gear import purchase_line_m
 
 from ..airframe.model import hook_point_body
 from ..config import Config
@@ -81,7 +81,7 @@ class Scene:
             hook_pivot_b_m=np.array(h["pivot_m"], dtype=float), hook_length_m=float(h["length_m"]),
             hook_deployed_rad=math.radians(h["deployed_angle_deg"]), hook_point_b_m=hook_point_body(h),
             beam_tan=float(approach.model.beam_tan), alpha_on_speed_rad=float(approach.law.alpha_cmd),
-            purchase_rest_m=purchase_line_rest_m(cfg.arresting_gear),
+            purchase_rest_m=purchase_line_m(cfg.arresting_gear),
         )
 
     def hook_tip_b(self, theta_rad: np.ndarray) -> np.ndarray:

@@ -30,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from fullorder.components.arresting_gear import damper_table, engine_table
+from fullorder.components.arresting_gear import damper_table, engine_table, purchase_line_m
 
 SUBSTEP_S = 2.5e-4
 
@@ -54,7 +54,7 @@ class LumpedArrestingGear(NamedTuple):
     engine_f: np.ndarray       # (n,) N
     engine_c: np.ndarray       # (n,) N s^2/m^2
     substep_s: float
-    line_rest_m: np.ndarray    # (n,) m: each node's place along the unfolded below-deck line (purchase_line_rest_m)
+    line_rest_m: np.ndarray    # (n,) m: each node's place along the unfolded below-deck line (purchase_line_m)
 
 
 class LumpedArrestState(NamedTuple):
@@ -73,25 +73,13 @@ class LumpedArrestState(NamedTuple):
 CROSSHEAD_GAP_M = 2.0  # the anchor damper's 0.5 m and the 1.5 m dead end, from node n-1 to the crosshead
 
 
-def purchase_line_rest_m(gear: dict) -> np.ndarray:
-    """(n,) m: the nodes' places along the unfolded below-deck line of the full-order builder, from
-    below the deck sheave: node 0 there, node 1 past the sheave damper's 0.5 m, then the line's bars,
-    the first one from there to the end of the line's second segment (the builder moves node 1 up to
-    the damper and leaves node 2 where it was), so that the line is below_deck_length_m long."""
-    pc = gear["purchase_cable"]
-    seg = pc["below_deck_length_m"] / pc["segments"]
-    bars = np.full(pc["segments"] - 1, seg)
-    bars[0] = 2.0 * seg - 0.5
-    return np.concatenate([[0.0, 0.5], 0.5 + np.cumsum(bars)])
-
-
 def lumped_arresting_gear(gear: dict, substep_s: float = SUBSTEP_S) -> LumpedArrestingGear:
     """The lumped gear from an arresting_gear.toml configuration."""
     p, pc, e = gear["pendant"], gear["purchase_cable"], gear["engine"]
     l0, z = 0.5 * p["sheave_span_m"], -p["height_m"]
     seg = pc["below_deck_length_m"] / pc["segments"]
     rho = pc["linear_density_kg_m"]
-    rest = purchase_line_rest_m(gear)
+    rest = purchase_line_m(gear)
     bars = np.diff(rest[1:])
     side = l0 - p["terminal_gap_m"]                    # pendant from the centreline to a terminal
     k1 = 1.0 / (side / p["axial_stiffness_N"] + p["terminal_gap_m"] / pc["axial_stiffness_N"])
