@@ -235,5 +235,9 @@ def _run_dask(address: str, cfg, todo, settings, out, meta, record) -> None:
                                  pure=False): case for case in todo}
         for fut in as_completed(futures):
             record(_entry_of(fut, futures[fut]))
+            # Let the scheduler forget the run once it is recorded: a result held by a worker that then
+            # dies is otherwise computed again, and the new run's file (its own time stamps) would no
+            # longer match the checksum just recorded.
+            fut.release()
     finally:
         client.close()
