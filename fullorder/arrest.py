@@ -195,7 +195,7 @@ def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: 
     if wire_index >= 0 and "wire" in parts:
         wire = add_arresting_gear(b, setup.arresting_gear, setup.wires_x_m[wire_index], y_fine_m)
         ranges["wire"] = (n_aircraft, len(b.nodes))
-        group = add_throat_contact(b, setup.hook, setup.arresting_gear, hook.throat, wire.fine)
+        group = add_throat_contact(b, setup.hook, setup.arresting_gear, hook.throat, wire)
     else:
         wire_index = -1
     model = b.build()
@@ -210,7 +210,9 @@ def build_model(setup: ArrestSetup, pose: BodyState, wire_index: int, y_fine_m: 
 @dataclass(frozen=True)
 class WireModel:
     """One wire's arresting gear with the hook's throat as a massless node whose three dofs are
-    prescribed (model.pres_dofs, x y z): the arresting gear as a component driven by the throat's path."""
+    prescribed (model.pres_dofs, x y z): the arresting gear as a component driven by the throat's path.
+    Its pendant does not slide through the throat (the POD-ECSW wire reduces this model, and its
+    sampled mesh cannot carry the slide, which needs each side's whole rope)."""
     model: FEModel
     throat: int
     group: int
@@ -227,7 +229,7 @@ def build_wire_model(setup: ArrestSetup, wire_index: int, y_fine_m: float, throa
     for c in range(3):
         b.prescribe(throat, c, [0.0, 1.0], [0.0, 0.0])
     wire = add_arresting_gear(b, setup.arresting_gear, setup.wires_x_m[wire_index], y_fine_m)
-    group = add_throat_contact(b, setup.hook, setup.arresting_gear, throat, wire.fine)
+    group = add_throat_contact(b, setup.hook, setup.arresting_gear, throat, wire, slide=False)
     return WireModel(b.build(), throat, group, wire, start)
 
 def _attached_share(b: ModelBuilder, body: int, spin_nodes: set, n_aircraft: int) -> tuple[float, np.ndarray]:

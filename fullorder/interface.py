@@ -72,7 +72,8 @@ def compact_model(model: FEModel, elements: dict, weights: dict | None = None,
     """The given elements (set name -> indices) on only the nodes they touch, renumbered, massless and
     unloaded; `weights` (set name -> one factor per element) multiplies the SCALED_PARAMETERS, so the
     model's internal force is the weighted sum of the elements' forces. The node-segment contacts are
-    kept whole (all groups) if asked. The nodes' fixed and prescribed dofs stay so (same tables).
+    kept whole (all groups) if asked, their captured cables without the slide through the ring. The
+    nodes' fixed and prescribed dofs stay so (same tables).
     Returns (model, the full model's node for each node)."""
     weights = weights or {}
     unknown = (set(elements) - set(ELEMENT_SETS)) | (set(weights) - set(SCALED_PARAMETERS))
@@ -80,8 +81,9 @@ def compact_model(model: FEModel, elements: dict, weights: dict | None = None,
         raise ValueError(f"element sets {sorted(unknown)} cannot be taken or weighted; allowed: "
                          f"{', '.join(ELEMENT_SETS)}, weighted: {', '.join(SCALED_PARAMETERS)}")
     sub = subset_model(model, **elements)
-    if segment_contacts:
-        sub = sub._replace(segment_contacts=model.segment_contacts)
+    if segment_contacts:  # whole, without the slide (its cables' bars are the full model's)
+        sc = model.segment_contacts
+        sub = sub._replace(segment_contacts=sc._replace(bar=-np.ones_like(sc.bar)))
     parts = {}
     for name, w in weights.items():
         w = np.asarray(w, float)

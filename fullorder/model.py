@@ -146,6 +146,7 @@ class SegmentContactSet(NamedTuple):
     friction: np.ndarray      # (n,) Coulomb coefficient for sliding along the cable
     slip_velocity: np.ndarray  # (n,) m/s
     onset: np.ndarray         # (n,) m
+    bar: np.ndarray           # (n,) int: the bar between the pair's segment ends (the rope a ring slides along), -1: none
     group_start: np.ndarray   # (n_groups + 1,) int: pairs of group g are group_start[g]:group_start[g + 1]
     group_capture: np.ndarray  # (n_groups,) bool: the group turns into a ring at first touch
 
@@ -192,6 +193,7 @@ class FEState(NamedTuple):
     segment_force: np.ndarray  # (n_segment_contacts, 3) N on the node
     sheave_force: np.ndarray  # (n_sheave_cables,) N tension
     segment_capture_t: np.ndarray  # (n_groups,) s, time each segment-contact group captured its node, -1 before
+    bar_rest: np.ndarray      # (n_bars,) m: each bar's rest length (as built; a captured rope's move as it slides through its ring)
     strut_out: np.ndarray     # (n_struts, 6) stroke m, rate m/s, axial, gas, oil, friction force N
     tire_out: np.ndarray      # (n_tires, 5) normal, longitudinal, lateral force N, deflection m, slip m/s
     torsion_out: np.ndarray   # (n_torsion, 2) angle rad, moment N m
@@ -453,7 +455,7 @@ class ModelBuilder:
 
     def add_segment_contact(self, node: int, a: int, b: int, radius: float, stiffness: float,
                             damping: float = 0.0, friction: float = 0.0, slip_velocity: float = 0.01,
-                            onset: float = 1e-4, _group: bool = False) -> int:
+                            onset: float = 1e-4, _group: bool = False, _bar: int = -1) -> int:
         """Contact of a node with the segment between nodes a and b (contact radius [m], penalty
         stiffness [N/m], Hunt-Crossley damping [N s/m^2], friction along the segment), a group of its own."""
         if not _group:
@@ -464,17 +466,27 @@ class ModelBuilder:
         if len({node, a, b}) != 3:
             raise ValueError(f"segment contact: node {node} and segment ({a}, {b}) must be three distinct nodes")
         self.segment_contacts.append((node, a, b, radius, stiffness, damping, friction, slip_velocity, onset,
-                                      len(self.segment_groups) - 1))
+                                      len(self.segment_groups) - 1, _bar))
         return len(self.segment_contacts) - 1
 
     def add_cable_contact(self, node: int, cable_nodes, radius: float, stiffness: float, capture: bool = False,
-                          **kw) -> int:
+                          cable_bars=None, **kw) -> int:
         """Contact of a node with a cable given as its node sequence (one group: the closest segment
         acts); capture: the cable is held in a ring of the contact radius once it touches (a hook
-        throat). Returns the group's index."""
+        throat). cable_bars: the bars between consecutive cable nodes; with them, a captured cable
+        slides through the ring under the capstan law (elements/segment_contact.py update_slides).
+        Returns the group's index."""
+        if cable_bars is not None:
+            if len(cable_bars) != len(cable_nodes) - 1:
+                raise ValueError(f"cable contact: {len(cable_bars)} cable bars for {len(cable_nodes)} nodes "
+                                 f"(one bar between each two consecutive nodes)")
+            for k, (a, b) in zip(cable_bars, zip(cable_nodes[:-1], cable_nodes[1:])):
+                if {int(self.bars[k][0]), int(self.bars[k][1])} != {int(a), int(b)}:
+                    raise ValueError(f"cable contact: bar {k} does not join cable nodes {a} and {b}")
         self.segment_groups.append(bool(capture))
-        for a, b in zip(cable_nodes[:-1], cable_nodes[1:]):
-            self.add_segment_contact(node, a, b, radius, stiffness, _group=True, **kw)
+        bars = cable_bars if cable_bars is not None else [-1] * (len(cable_nodes) - 1)
+        for (a, b), bar in zip(zip(cable_nodes[:-1], cable_nodes[1:]), bars):
+            self.add_segment_contact(node, a, b, radius, stiffness, _group=True, _bar=int(bar), **kw)
         return len(self.segment_groups) - 1
 
     def _check_component(self, node: int, c: int) -> None:
@@ -516,7 +528,7 @@ class ModelBuilder:
             raise ValueError("segment contacts: the pairs of a group must be added together")
         group_start = np.searchsorted(groups, np.arange(len(self.segment_groups) + 1)).astype(np.int64)
         segment_contacts = SegmentContactSet(stack(sc, slice(0, 3), np.int64, (0, 3)), *(stack(sc, k) for k in range(3, 9)),
-                                             group_start, np.array(self.segment_groups, dtype=bool))
+                                             stack(sc, 10, np.int64), group_start, np.array(self.segment_groups, dtype=bool))
         sh = self.sheave_cables
         sheave_cables = SheaveCableSet(stack(sh, slice(0, 2), np.int64, (0, 2)),
                                        *(np.array([c[k] for c in sh]).reshape(-1, 3) for k in (2, 3, 4)),
@@ -624,6 +636,7 @@ def new_state(model: FEModel) -> FEState:
         segment_force=np.zeros((model.segment_contacts.radius.size, 3)),
         sheave_force=np.zeros(model.sheave_cables.ea.size),
         segment_capture_t=-np.ones(model.segment_contacts.group_capture.size),
+        bar_rest=model.bars.rest_length.copy(),
         strut_out=np.zeros((model.struts.nodes.shape[0], 6)), tire_out=np.zeros((model.tires.nodes.shape[0], 5)),
         torsion_out=np.zeros((model.torsion_springs.damping.size, 2)),
         beam_force=np.zeros((model.beams.length.size, 7)), beam_stress=np.zeros(model.beams.length.size),

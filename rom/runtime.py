@@ -174,8 +174,12 @@ def _hook(setup) -> LumpedHook:
     return _built(lumped_hook, setup, setup.hook, setup.aircraft["hook"])
 
 
+def _lumped_gear_of(setup) -> LumpedArrestingGear:
+    return lumped_arresting_gear(setup.arresting_gear, setup.hook["contact"]["cable_friction"])
+
+
 def _arresting_gear(setup) -> LumpedArrestingGear:
-    return _built(lumped_arresting_gear, setup.arresting_gear, setup.arresting_gear)
+    return _built(_lumped_gear_of, setup, setup.arresting_gear, setup.hook["contact"])
 
 
 def for_case(model: GroundRom, setup, yaw0_rad: float) -> GroundRom:

@@ -238,3 +238,56 @@ def test_hook_node_catches_a_cable_and_slides_along_it():
     assert x_hook[stop] - 5.3 > 0.01 and x_hook[stop + 1] > x_hook[stop]
     balance = e[:, E_KINETIC] + e[:, E_STRAIN] + e[:, E_DISSIPATED] - e[:, E_EXTERNAL] - (e[0, 0] + e[0, 1])
     assert np.max(np.abs(balance)) < 0.01 * e[0, E_KINETIC]
+
+
+def _ring_pulled_off_centre(friction: float, slide: bool, pull_m: float = 2.0, t_end: float = 4.0):
+    """A ring captures a taut 20 m rope (40 bars, EA 1 MN) 5.25 m from one anchor and is pulled
+    pull_m sideways over t_end, then held 1 s; slide: the rope's bars given to the contact. Returns
+    (model, state, the pull's magnitude [N] and the energies at each step)."""
+    span, n_el = 20.0, 40
+    b, cable = _line(n_el, span, ea=1.0e6, tension_only=True, rest_length=span / n_el / 1.001, damping=2.0e3)
+    b.fix(cable[0])
+    b.fix(cable[-1])
+    for k in cable:
+        b.fix(k, (2,))
+    ring = b.add_node([5.25, 0.049, 0.0])  # the rope at the ring's trailing edge: caught, and pulled at once
+    b.fix(ring, (0, 2))
+    b.prescribe(ring, 1, [0.0, t_end, t_end + 10.0], [0.0, pull_m, pull_m])
+    b.add_cable_contact(ring, cable, radius=0.05, stiffness=1.0e7, capture=True,
+                        cable_bars=list(range(n_el)) if slide else None, damping=1.0e4, friction=friction,
+                        slip_velocity=0.05, onset=1e-3)
+    model = b.build()
+    st = new_state(model)
+    dt = 2e-4
+    s = Solver(model, dt)
+    s.start(st)
+    pulls, energy = [], []
+    for _ in range(int((t_end + 1.0) / dt)):
+        s.step(st)
+        pulls.append(np.linalg.norm(st.segment_force.sum(axis=0)))
+        energy.append(st.energy.copy())
+    return model, st, np.array(pulls), np.array(energy)
+
+
+@pytest.mark.parametrize("friction", [0.0, 0.3])
+def test_a_captured_rope_slides_through_the_ring_under_the_capstan_law(friction):
+    """A ring captures a taut rope 5.25 m from one anchor of 20 m and is pulled 2 m sideways, slowly.
+    The rope slides through the ring until its two sides' tensions are equal (frictionless) or
+    within the capstan ratio exp(mu theta) of each other, theta the rope's turn at the ring; without
+    the slide (the rope passing the ring as nodes) the frictionless ring holds them 11 % apart. Once
+    the rope is taut the ring holds it throughout, and energy balances with the friction's work in
+    the dissipated energy."""
+    model, st, pulls, e = _ring_pulled_off_centre(friction, slide=True)
+    assert st.segment_capture_t[0] >= 0.0
+    cone = math.exp(friction * (math.atan2(2.0, 5.25) + math.atan2(2.0, 14.75)))
+    ratio = st.bar_force[0] / st.bar_force[-1]  # the short side's tension at its anchor over the long one's
+    if friction == 0.0:
+        assert ratio == pytest.approx(1.0, abs=0.01)
+        _, held, _, _ = _ring_pulled_off_centre(friction, slide=False)
+        assert abs(held.bar_force[0] / held.bar_force[-1] - 1.0) > 0.05
+    else:
+        assert 0.98 / cone < ratio < 1.02 * cone
+    assert np.any(st.bar_rest != model.bars.rest_length)  # it slid by rest lengths
+    assert pulls[int(2.0 / 2e-4):].min() > 0.0  # from 2 s (the rope taut) to the end
+    balance = e[:, E_KINETIC] + e[:, E_STRAIN] + e[:, E_DISSIPATED] - e[:, E_EXTERNAL]
+    assert np.max(np.abs(balance - balance[0])) < 1e-3 * e[:, E_STRAIN].max()

@@ -3,6 +3,8 @@ crosshead, quasi-static equilibrium with the engine and symmetry of a centred pu
 before the throat reaches the wire, and no allocation in steady-state stepping; the landing gears
 against the full-order gears on the same prescribed touchdown."""
 
+import math
+
 import numpy as np
 import pytest
 from numba import njit
@@ -17,7 +19,8 @@ FRAME_S = 1.0e-3
 
 
 def _model():
-    return lumped_arresting_gear(load_config().arresting_gear)
+    cfg = load_config()
+    return lumped_arresting_gear(cfg.arresting_gear, cfg.hook["contact"]["cable_friction"])
 
 
 def _throat_path(n: int, speed_mps: float, decel_mps2: float, y_m: float):
@@ -79,6 +82,34 @@ def test_a_slow_centred_pull_is_symmetric_and_balances_the_engine():
     d = sheaves - pos[-1]
     expect = sum(st.tension[s] * d[s] / np.linalg.norm(d[s]) for s in range(2))
     np.testing.assert_allclose(forces[-1], expect, rtol=1e-9)
+
+
+@pytest.mark.parametrize("friction", [0.0, 0.1])
+def test_an_off_centre_pull_slides_the_pendant_under_the_capstan_law_toward_the_centreline(friction):
+    """Caught 3 m to starboard and pulled slowly: held where it caught it, the pendant's long side
+    would go slack (both cables pay out alike, into one crosshead) and the short one pull the throat
+    away from the centreline; it slides through the throat instead, until the sides' tensions are equal (frictionless) or in the
+    capstan ratio exp(mu theta), theta the rope's turn at the throat, and the pull's lateral part
+    points to the centreline (port, -y)."""
+    m, pos, vel = _throat_path(20000, 2.0, 0.0, 3.0)
+    m = m._replace(throat_friction=friction)
+    st, forces, _, _ = _run(m, pos, vel)
+    sheaves = np.array([[WIRE_X_M, -m.half_span_m, m.sheave_z_m], [WIRE_X_M, m.half_span_m, m.sheave_z_m]])
+    d = sheaves - pos[-1]
+    u = d / np.linalg.norm(d, axis=1, keepdims=True)
+    theta = math.pi - math.acos(u[0] @ u[1])
+    # Each side's elastic stretch (its tension over the common stiffness) at the frame's end, the
+    # last substep's motion on top of the slide's ratio; the frame's mean tensions with the dashpots.
+    stretch = st.work[:, 0] - st.u[:, 0]
+    assert stretch[1] / stretch[0] == pytest.approx(math.exp(friction * theta), rel=0.03)
+    assert st.tension[1] / st.tension[0] == pytest.approx(math.exp(friction * theta), rel=0.03)
+    assert forces[-1, 1] < (-0.05 if friction == 0.0 else 0.0) * np.linalg.norm(forces[-1])
+    # The rope went into the short (starboard) side, metres of it; the pendant's length is kept.
+    caught = pos[np.argmax(pos[:, 0] > WIRE_X_M)]
+    share0 = np.linalg.norm(sheaves - caught, axis=1)
+    assert st.rest[1] - share0[1] > 1.0
+    assert st.rest.sum() == pytest.approx(share0.sum(), rel=1e-12)
+    assert st.tension.sum() == pytest.approx(st.engine_N[0], rel=0.01)
 
 
 def test_lumped_stepping_allocates_nothing_in_steady_state():

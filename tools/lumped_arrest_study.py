@@ -30,7 +30,7 @@ from rom.lumped.arresting_gear import lumped_arrest_run, lumped_arresting_gear, 
 def study_case(cfg, run: dict) -> dict:
     arr, fom = run["arrays"], run["attrs"]["summary"]
     wire_x = cfg.carrier["wires"]["distance_from_ramp_m"][fom["wire"] - 1]
-    model = lumped_arresting_gear(cfg.arresting_gear)
+    model = lumped_arresting_gear(cfg.arresting_gear, cfg.hook["contact"]["cable_friction"])
     st = new_lumped_state(model)
     t = arr["t_s"]
     throat = np.ascontiguousarray(arr["interface/arresting_gear/throat"])

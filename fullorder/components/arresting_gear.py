@@ -50,6 +50,7 @@ class ArrestingGearParts:
     pendant: list           # pendant node indices, port to starboard
     pendant_bars: list      # the bars between them, port to starboard
     fine: list              # the pendant nodes of the fine zone (hook contact candidates)
+    fine_bars: list         # the pendant bars between them
     crosshead: int          # payout node
     sheave_cables: tuple    # (port, starboard) sheave-cable element indices
     engine_spring: int
@@ -153,6 +154,8 @@ def add_arresting_gear(b: ModelBuilder, gear: dict, x_wire_m: float, y_fine_m: f
         b.add_plane_contact(n, p["support_stiffness_N_m"], damping=0.0, friction=p["support_friction"],
                             slip_velocity=0.05, onset=weight * 2.0 / p["support_stiffness_N_m"], offset=p["height_m"])
     fine = [n for n, y in zip(nodes, ys) if abs(y - y_fine_m) <= p["fine_half_width_m"] + 1e-9]
+    fine_bars = [k for k, y0, y1 in zip(pendant_bars, ys[:-1], ys[1:])
+                 if max(abs(y0 - y_fine_m), abs(y1 - y_fine_m)) <= p["fine_half_width_m"] + 1e-9]
     # Below deck: one unfolded line along +x at depth, both cables on it (their nodes overlap, and
     # touch nothing).
     seg = pc["below_deck_length_m"] / pc["segments"]
@@ -196,7 +199,7 @@ def add_arresting_gear(b: ModelBuilder, gear: dict, x_wire_m: float, y_fine_m: f
     anchor = np.array([crosshead_x + 10.0, 0.0, BELOW_DECK_M])
     engine = b.add_spring(crosshead, None, grid, force, damping=c0, exponent=2.0, anchor=anchor,
                           damping_shape=c / c0)
-    return ArrestingGearParts(nodes, pendant_bars, fine, crosshead, tuple(cables), engine, x_wire_m)
+    return ArrestingGearParts(nodes, pendant_bars, fine, fine_bars, crosshead, tuple(cables), engine, x_wire_m)
 
 
 def engine_table(gear: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -227,7 +230,8 @@ def point_mass_runout(gear: dict, speed_mps: float, mass_kg: float, dt_s: float 
     hook = b.add_node((-0.3, 0.0, -gear["pendant"]["height_m"]), 3, mass_kg)
     b.fix(hook, (2,))
     parts = add_arresting_gear(b, gear, 0.0, 0.0)
-    b.add_cable_contact(hook, parts.fine, 0.05, 2e8, capture=True, damping=1e8, friction=0.1, onset=2e-3)
+    b.add_cable_contact(hook, parts.fine, 0.05, 2e8, capture=True, cable_bars=parts.fine_bars, damping=1e8,
+                        friction=0.1, onset=2e-3)
     if thrust_N:
         b.load(hook, 0, [0.0, 1.0], [thrust_N, thrust_N])
     model = b.build()

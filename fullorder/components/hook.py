@@ -115,11 +115,12 @@ def add_hook(b: ModelBuilder, body: int, hook: dict, geometry: dict, x_cg, r0) -
     return HookParts(tuple(lugs), yoke, throat, point, beams, parts, tuple(holds), centring, tuple(joints))
 
 
-def add_throat_contact(b: ModelBuilder, hook: dict, gear: dict, throat: int, pendant_nodes) -> int:
-    """The throat's capturing contact with a pendant given by its nodes (hook.toml [contact]; the
-    pendant's diameter from arresting_gear.toml). Returns the contact group."""
+def add_throat_contact(b: ModelBuilder, hook: dict, gear: dict, throat: int, wire, slide: bool = True) -> int:
+    """The throat's capturing contact with a wire's pendant (wire: ArrestingGearParts; its fine
+    zone's nodes, and with slide their bars: the pendant slides through the throat), hook.toml
+    [contact], the pendant's diameter from arresting_gear.toml. Returns the contact group."""
     con = hook["contact"]
     radius = con["throat_radius_m"] + 0.5 * gear["pendant"]["diameter_m"]
-    return b.add_cable_contact(throat, pendant_nodes, radius, con["cable_stiffness_N_m"], capture=True,
-                               damping=con["cable_damping_N_s_m2"], friction=con["cable_friction"],
+    return b.add_cable_contact(throat, wire.fine, radius, con["cable_stiffness_N_m"], capture=True,
+                               cable_bars=wire.fine_bars if slide else None, damping=con["cable_damping_N_s_m2"], friction=con["cable_friction"],
                                slip_velocity=con["cable_slip_velocity_mps"], onset=2e-3)

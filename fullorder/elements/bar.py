@@ -14,8 +14,9 @@ from .common import add_axial, axial_blocks, chord
 
 
 @njit(cache=True, inline="always")
-def bars_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
-    """Add the bars' internal forces to f and ck K + cc C to matrix (if ck or cc != 0).
+def bars_assemble(model, u, v, rest, f, matrix, ck, cc, force_out, scratch, blk):
+    """Add the bars' internal forces to f and ck K + cc C to matrix (if ck or cc != 0), at the rest
+    lengths rest (n_bars,) [m] (FEState.bar_rest).
 
     Returns (strain energy [J], dissipated power [W]). scratch: (12,), blk: (3, 3).
     """
@@ -26,7 +27,7 @@ def bars_assemble(model, u, v, f, matrix, ck, cc, force_out, scratch, blk):
     for k in range(bars.ea.shape[0]):
         i, j = bars.nodes[k, 0], bars.nodes[k, 1]
         length, ldot = chord(x0, dof, u, v, i, j, x0[i], scratch)
-        l0 = bars.rest_length[k]
+        l0 = rest[k]
         stiff = bars.ea[k] / l0
         n_el = stiff * (length - l0)
         damp = bars.damping[k] / l0

@@ -12,13 +12,25 @@ Pairs come in groups (one node against the segments of one cable); in each group
 closest to the node acts, so the node crossing from one segment to the next feels one contact. A
 capturing group (the hook's throat against a pendant) turns into a ring when the node first touches
 its cable: from then on the force holds the node within R of the cable (the same law with the
-penetration d - R, pulling), the cable still free to slide through it. state.segment_capture_t holds
-the capture time of each group (-1 before).
+penetration d - R, pulling). state.segment_capture_t holds the capture time of each group (-1 before).
+
+The cable slides through a ring as rope, not as nodes: a node reaching the ring would sit in the
+cable's kink, clear of both its segments, and the ring would let go of it (the load falls to zero,
+then comes back as a spike), and a ring that holds the kink holds the rope far beyond its friction.
+So after each step (update_slides) the rope moves from one side of the ring to the other by its rest
+lengths: each side's bars (those of the group's cable beyond the ring's segment) are scaled by one
+factor, so that the sides' mean tensions T = EA (l - L)/L (l, L: the side's length and rest length)
+keep to the capstan law T_high <= T_low exp(mu theta), mu the pair's friction and theta the rope's
+turn at the ring (between the directions from the node to the cable two segments away on either
+side). The nodes stay where they are; the strain energy the move releases is friction's, added to the
+dissipated energy.
 """
 
 import math
 
 from numba import njit
+
+from .common import node_position
 
 _FD_STEP_M = 1e-7
 _FD_STEP_MPS = 1e-7
@@ -174,3 +186,102 @@ def update_captures(model, st, t):
         k = _nearest_pair(model, st.u, st.v, g, pos, vel)
         if _closest(pos)[4] < sc.radius[k]:
             st.segment_capture_t[g] = t
+
+
+SLIDE_MAX_FRACTION = 1e-3  # the most rope a slide moves in one step, as a fraction of the shorter side
+
+
+@njit(cache=True, inline="always")
+def _side(model, st, sc, first, stop, pos):
+    """Rest length and length [m] of the bars of pairs first:stop of a captured cable."""
+    rest, length = 0.0, 0.0
+    xa, xb = pos[0:3], pos[3:6]
+    for p in range(first, stop):
+        k = sc.bar[p]
+        node_position(model, st.u, model.bars.nodes[k, 0], xa)
+        node_position(model, st.u, model.bars.nodes[k, 1], xb)
+        rest += st.bar_rest[k]
+        length += math.sqrt((xb[0] - xa[0]) ** 2 + (xb[1] - xa[1]) ** 2 + (xb[2] - xa[2]) ** 2)
+    return rest, length
+
+
+@njit(cache=True, inline="always")
+def _scale_side(model, st, sc, first, stop, factor, pos):
+    """Scale the rest lengths of the bars of pairs first:stop by factor; returns the strain energy
+    it releases [J]."""
+    released = 0.0
+    xa, xb = pos[0:3], pos[3:6]
+    for p in range(first, stop):
+        k = sc.bar[p]
+        node_position(model, st.u, model.bars.nodes[k, 0], xa)
+        node_position(model, st.u, model.bars.nodes[k, 1], xb)
+        length = math.sqrt((xb[0] - xa[0]) ** 2 + (xb[1] - xa[1]) ** 2 + (xb[2] - xa[2]) ** 2)
+        r0 = st.bar_rest[k]
+        r1 = r0 * factor
+        stiff = model.bars.ea[k]
+        e0 = 0.5 * stiff / r0 * (length - r0) ** 2 if length > r0 else 0.0
+        e1 = 0.5 * stiff / r1 * (length - r1) ** 2 if length > r1 else 0.0
+        released += e0 - e1
+        st.bar_rest[k] = r1
+    return released
+
+
+@njit(cache=True, inline="always")
+def _unit_to(model, st, node, other, pos, out):
+    """Unit vector (out, 3) from node to other at the current positions."""
+    xa, xb = pos[0:3], pos[3:6]
+    node_position(model, st.u, node, xa)
+    node_position(model, st.u, other, xb)
+    n = 0.0
+    for c in range(3):
+        out[c] = xb[c] - xa[c]
+        n += out[c] * out[c]
+    n = math.sqrt(n)
+    for c in range(3):
+        out[c] /= n
+
+
+@njit(cache=True)
+def update_slides(model, st):
+    """After a converged step (and update_captures): each captured cable with all its bars slides
+    through its ring by the capstan law (module docstring). Returns the strain energy released [J] (the
+    friction's work; the caller moves it from the stored to the dissipated energy)."""
+    sc = model.segment_contacts
+    pos, vel = st.pair_work[0:9], st.pair_work[9:18]
+    work = st.pair_work[27:48]
+    released = 0.0
+    for g in range(sc.group_start.shape[0] - 1):
+        start, stop = sc.group_start[g], sc.group_start[g + 1]
+        if stop - start < 3 or st.segment_capture_t[g] < 0.0:
+            continue
+        whole = True
+        for p in range(start, stop):
+            whole = whole and sc.bar[p] >= 0
+        if not whole:  # no bars given, or (a sampled mesh) not all of them
+            continue
+        k = _nearest_pair(model, st.u, st.v, g, pos, vel)
+        if k == start or k == stop - 1:
+            continue
+        l_a, len_a = _side(model, st, sc, start, k, work)
+        l_b, len_b = _side(model, st, sc, k + 1, stop, work)
+        e_a, e_b = len_a - l_a, len_b - l_b
+        if e_a + e_b <= 0.0:  # slack both sides: nothing to pull the rope through
+            continue
+        node = sc.nodes[k, 0]
+        u_a, u_b = work[6:9], work[9:12]
+        _unit_to(model, st, node, sc.nodes[max(k - 2, start), 1], work, u_a)
+        _unit_to(model, st, node, sc.nodes[min(k + 2, stop - 1), 2], work, u_b)
+        cos_turn = min(1.0, max(-1.0, u_a[0] * u_b[0] + u_a[1] * u_b[1] + u_a[2] * u_b[2]))
+        cap = math.exp(sc.friction[k] * (math.pi - math.acos(cos_turn)))
+        t_a, t_b = e_a / l_a, e_b / l_b  # mean strains (tensions over EA)
+        if t_a > cap * t_b:    # rope into side a
+            move = (t_a - cap * t_b) / (1.0 / l_a + cap / l_b)
+        elif t_b > cap * t_a:  # rope into side b
+            move = -(t_b - cap * t_a) / (1.0 / l_b + cap / l_a)
+        else:
+            continue
+        most = SLIDE_MAX_FRACTION * min(l_a, l_b)
+        move = min(most, max(-most, move))
+        released += _scale_side(model, st, sc, start, k, (l_a + move) / l_a, work)
+        released += _scale_side(model, st, sc, k + 1, stop, (l_b - move) / l_b, work)
+    return released

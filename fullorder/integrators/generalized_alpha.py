@@ -21,7 +21,7 @@ from numba import njit
 from ..assembly import assemble, external_force, table_at
 from ..elements.beam import update_rotations
 from ..elements.rigid_body import rigid_inertia, rigid_initial_accel
-from ..elements.segment_contact import update_captures
+from ..elements.segment_contact import update_captures, update_slides
 from ..linalg import band_lu_solve
 from ..model import E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN
 
@@ -219,6 +219,9 @@ def step(model, st, scheme, dt, tol_u, tol_r, max_iter):
     st.power[0], st.power[1], st.power[2] = power, plane_power, reaction
     update_rotations(model, st)
     update_captures(model, st, t1)
+    released = update_slides(model, st)  # the rope through a captured ring: friction's work
+    st.energy[E_STRAIN] -= released
+    st.energy[E_DISSIPATED] += released
     st.t[0] = t1
     return STEP_OK
 

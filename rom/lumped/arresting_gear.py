@@ -9,10 +9,12 @@ Per side s (port, starboard), along the cable from the throat to the engine:
 the n = segments + 1 nodes and their bars those of the full-order below-deck line (its taut 1.5 m
 dead end into the crosshead taken as rigid), the crosshead shared by both sides (its coordinate the
 payout per cable, as in the full-order model), against the engine F = F_acc(p) + c(p) (dp/dt)^2
-(engine_table) and its battery stop at p = 0. The pendant does not slide through the throat (the
-full-order snapshots: 55 kN on one side against 378 kN on the other in an off-centre trap), so each
-side pays out its own geometric length: the distance from the throat to its deck sheave less that
-distance at engagement (lumped_engage: the wire caught, at the throat's place then). One model
+(engine_table) and its battery stop at p = 0. Each side pays out its geometric length: the distance from the throat to its
+deck sheave less its share of the pendant, which starts as that distance at engagement
+(lumped_engage: the wire caught, at the throat's place then) and changes as the pendant slides
+through the throat: frictionless up to the capstan law, the sides' pendant tensions kept within
+exp(mu theta) of each other (mu the throat's friction, theta the rope's turn at the throat), the
+full-order throat's law (fullorder/elements/segment_contact.py update_slides). One model
 serves every wire of a carrier (they share the configuration). The dampers are the full-order
 tables (damper_table) with quadratic damping, slower while they return. Explicit symplectic Euler
 at SUBSTEP_S (on the held-out landings' throat paths the 10 Hz hook load is the same from 1e-4 to
@@ -55,6 +57,7 @@ class LumpedArrestingGear(NamedTuple):
     engine_c: np.ndarray       # (n,) N s^2/m^2
     substep_s: float
     line_rest_m: np.ndarray    # (n,) m: each node's place along the unfolded below-deck line (purchase_line_m)
+    throat_friction: float     # mu of the pendant in the throat (hook.toml contact.cable_friction)
 
 
 class LumpedArrestState(NamedTuple):
@@ -63,7 +66,7 @@ class LumpedArrestState(NamedTuple):
     v: np.ndarray          # (2, n) m/s
     crosshead: np.ndarray  # (2,) payout [m], rate [m/s]
     wire_x: np.ndarray     # (1,) m: the wire caught; nan before engagement
-    rest: np.ndarray       # (2,) m: each side's throat-sheave length at engagement
+    rest: np.ndarray       # (2,) m: each side's share of the pendant, throat to sheave (its length at engagement, then slid)
     tension: np.ndarray    # (2,) N: each side's pendant tension at the throat, mean over the last step
     purchase: np.ndarray   # (2,) N: each side's purchase-cable tension below the sheave damper, mean over the last step
     engine_N: np.ndarray   # (1,) N: the engine's force on the crosshead
@@ -73,8 +76,11 @@ class LumpedArrestState(NamedTuple):
 CROSSHEAD_GAP_M = 2.0  # the anchor damper's 0.5 m and the 1.5 m dead end, from node n-1 to the crosshead
 
 
-def lumped_arresting_gear(gear: dict, substep_s: float = SUBSTEP_S) -> LumpedArrestingGear:
-    """The lumped gear from an arresting_gear.toml configuration."""
+def lumped_arresting_gear(gear: dict, throat_friction: float, substep_s: float = SUBSTEP_S) -> LumpedArrestingGear:
+    """The lumped gear from an arresting_gear.toml configuration and the hook throat's friction
+    coefficient on the pendant (hook.toml contact.cable_friction)."""
+    if not throat_friction >= 0.0:
+        raise ValueError(f"throat_friction must be a coefficient >= 0, not {throat_friction}")
     p, pc, e = gear["pendant"], gear["purchase_cable"], gear["engine"]
     l0, z = 0.5 * p["sheave_span_m"], -p["height_m"]
     seg = pc["below_deck_length_m"] / pc["segments"]
@@ -103,7 +109,7 @@ def lumped_arresting_gear(gear: dict, substep_s: float = SUBSTEP_S) -> LumpedArr
         p["axial_damping_N_s"] / side, pc["axial_stiffness_N"] / bars, pc["axial_damping_N_s"] / bars, mass,
         crosshead_kg, np.array(xs, float), np.array(fs, float),
         np.array(cs, float), np.array(rs, float), ea_l, grid[1:].copy(), force[1:].copy(), c[1:].copy(),
-        float(substep_s), rest)
+        float(substep_s), rest, float(throat_friction))
 
 
 def new_lumped_state(m: LumpedArrestingGear) -> LumpedArrestState:
@@ -186,6 +192,26 @@ def _engine(m, p, rate):
 
 
 @njit(cache=True, inline="always")
+def _slide(st, capstan):
+    """The pendant through the throat: the sides' shares moved so that their stretches (their
+    tensions over the common stiffness) keep within the capstan ratio; slack both: no pull."""
+    w, u = st.work, st.u
+    e0, e1 = w[0, 0] - u[0, 0], w[1, 0] - u[1, 0]
+    if e0 + e1 <= 0.0:
+        return
+    if e0 > capstan * e1:      # rope into side 0
+        d = (e0 - capstan * e1) / (1.0 + capstan)
+    elif e1 > capstan * e0:    # into side 1
+        d = -(e1 - capstan * e0) / (1.0 + capstan)
+    else:
+        return
+    w[0, 0] -= d
+    w[1, 0] += d
+    st.rest[0] += d
+    st.rest[1] -= d
+
+
+@njit(cache=True, inline="always")
 def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     """Advance by dt [s] with the throat at throat (3,) [m] moving at throat_vel (3,) [m/s];
     force_out (3,) = the cables' pull on the throat [N] (mean over the step; zero before engagement)."""
@@ -208,7 +234,10 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     u, v, x = st.u, st.v, st.crosshead
     engine_mean = 0.0
     last = m.mass.shape[0] - 1
+    turn = math.pi - math.acos(min(1.0, max(-1.0, w[0, 2] * w[1, 2] + w[0, 3] * w[1, 3] + w[0, 4] * w[1, 4])))
+    capstan = math.exp(m.throat_friction * turn)
     for _ in range(n):
+        _slide(st, capstan)
         pull = 0.0
         for s in range(2):
             us, vs = u[s], v[s]
