@@ -122,5 +122,6 @@ def add_throat_contact(b: ModelBuilder, hook: dict, gear: dict, throat: int, wir
     con = hook["contact"]
     radius = con["throat_radius_m"] + 0.5 * gear["pendant"]["diameter_m"]
     return b.add_cable_contact(throat, wire.fine, radius, con["cable_stiffness_N_m"], capture=True,
-                               cable_bars=wire.fine_bars if slide else None, damping=con["cable_damping_N_s_m2"], friction=con["cable_friction"],
+                               cable_bars=wire.fine_bars if slide else None,
+                               damping=con["cable_damping_N_s_m2"], friction=con["cable_friction"],
                                slip_velocity=con["cable_slip_velocity_mps"], onset=2e-3)

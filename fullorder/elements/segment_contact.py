@@ -192,16 +192,40 @@ SLIDE_MAX_FRACTION = 1e-3  # the most rope a slide moves in one step, as a fract
 
 
 @njit(cache=True, inline="always")
+def capstan_ratio(friction, cos_between):
+    """exp(mu theta): the most one side's tension may exceed the other's before the rope slips, theta
+    the rope's turn round the ring (pi less the angle between its two sides, cos_between its cosine)."""
+    return math.exp(friction * (math.pi - math.acos(min(1.0, max(-1.0, cos_between)))))
+
+
+@njit(cache=True, inline="always")
+def capstan_move(t_a, t_b, ratio, k_a, k_b):
+    """Rope [m] to move into side a (negative: into b) so that the sides' tensions (over a common
+    stiffness) t_a, t_b, each falling by k per metre of rope it takes in, come back within ratio of
+    each other; 0 where they are within it."""
+    if t_a > ratio * t_b:
+        return (t_a - ratio * t_b) / (k_a + ratio * k_b)
+    if t_b > ratio * t_a:
+        return -(t_b - ratio * t_a) / (k_b + ratio * k_a)
+    return 0.0
+
+
+@njit(cache=True, inline="always")
+def _bar_length(model, st, k, pos):
+    """Current length [m] of bar k."""
+    xa, xb = pos[0:3], pos[3:6]
+    node_position(model, st.u, model.bars.nodes[k, 0], xa)
+    node_position(model, st.u, model.bars.nodes[k, 1], xb)
+    return math.sqrt((xb[0] - xa[0]) ** 2 + (xb[1] - xa[1]) ** 2 + (xb[2] - xa[2]) ** 2)
+
+
+@njit(cache=True, inline="always")
 def _side(model, st, sc, first, stop, pos):
     """Rest length and length [m] of the bars of pairs first:stop of a captured cable."""
     rest, length = 0.0, 0.0
-    xa, xb = pos[0:3], pos[3:6]
     for p in range(first, stop):
-        k = sc.bar[p]
-        node_position(model, st.u, model.bars.nodes[k, 0], xa)
-        node_position(model, st.u, model.bars.nodes[k, 1], xb)
-        rest += st.bar_rest[k]
-        length += math.sqrt((xb[0] - xa[0]) ** 2 + (xb[1] - xa[1]) ** 2 + (xb[2] - xa[2]) ** 2)
+        rest += st.bar_rest[sc.bar[p]]
+        length += _bar_length(model, st, sc.bar[p], pos)
     return rest, length
 
 
@@ -210,12 +234,9 @@ def _scale_side(model, st, sc, first, stop, factor, pos):
     """Scale the rest lengths of the bars of pairs first:stop by factor; returns the strain energy
     it releases [J]."""
     released = 0.0
-    xa, xb = pos[0:3], pos[3:6]
     for p in range(first, stop):
         k = sc.bar[p]
-        node_position(model, st.u, model.bars.nodes[k, 0], xa)
-        node_position(model, st.u, model.bars.nodes[k, 1], xb)
-        length = math.sqrt((xb[0] - xa[0]) ** 2 + (xb[1] - xa[1]) ** 2 + (xb[2] - xa[2]) ** 2)
+        length = _bar_length(model, st, k, pos)
         r0 = st.bar_rest[k]
         r1 = r0 * factor
         stiff = model.bars.ea[k]
@@ -271,14 +292,10 @@ def update_slides(model, st):
         u_a, u_b = work[6:9], work[9:12]
         _unit_to(model, st, node, sc.nodes[max(k - 2, start), 1], work, u_a)
         _unit_to(model, st, node, sc.nodes[min(k + 2, stop - 1), 2], work, u_b)
-        cos_turn = min(1.0, max(-1.0, u_a[0] * u_b[0] + u_a[1] * u_b[1] + u_a[2] * u_b[2]))
-        cap = math.exp(sc.friction[k] * (math.pi - math.acos(cos_turn)))
-        t_a, t_b = e_a / l_a, e_b / l_b  # mean strains (tensions over EA)
-        if t_a > cap * t_b:    # rope into side a
-            move = (t_a - cap * t_b) / (1.0 / l_a + cap / l_b)
-        elif t_b > cap * t_a:  # rope into side b
-            move = -(t_b - cap * t_a) / (1.0 / l_b + cap / l_a)
-        else:
+        cap = capstan_ratio(sc.friction[k], u_a[0] * u_b[0] + u_a[1] * u_b[1] + u_a[2] * u_b[2])
+        # The sides' mean strains (tensions over EA), each falling by 1/L per metre of rope taken in.
+        move = capstan_move(e_a / l_a, e_b / l_b, cap, 1.0 / l_a, 1.0 / l_b)
+        if move == 0.0:
             continue
         most = SLIDE_MAX_FRACTION * min(l_a, l_b)
         move = min(most, max(-most, move))

@@ -9,8 +9,9 @@ Per side s (port, starboard), along the cable from the throat to the engine:
 the n = segments + 1 nodes and their bars those of the full-order below-deck line (its taut 1.5 m
 dead end into the crosshead taken as rigid), the crosshead shared by both sides (its coordinate the
 payout per cable, as in the full-order model), against the engine F = F_acc(p) + c(p) (dp/dt)^2
-(engine_table) and its battery stop at p = 0. Each side pays out its geometric length: the distance from the throat to its
-deck sheave less its share of the pendant, which starts as that distance at engagement
+(engine_table) and its battery stop at p = 0. Each side pays out its geometric length: the
+distance from the throat to its deck sheave less its share of the pendant, which starts as that
+distance at engagement
 (lumped_engage: the wire caught, at the throat's place then) and changes as the pendant slides
 through the throat: frictionless up to the capstan law, the sides' pendant tensions kept within
 exp(mu theta) of each other (mu the throat's friction, theta the rope's turn at the throat), the
@@ -33,6 +34,7 @@ import numpy as np
 from numba import njit
 
 from fullorder.components.arresting_gear import damper_table, engine_table, purchase_line_m
+from fullorder.elements.segment_contact import capstan_move, capstan_ratio
 
 SUBSTEP_S = 2.5e-4
 
@@ -194,17 +196,13 @@ def _engine(m, p, rate):
 @njit(cache=True, inline="always")
 def _slide(st, capstan):
     """The pendant through the throat: the sides' shares moved so that their stretches (their
-    tensions over the common stiffness) keep within the capstan ratio; slack both: no pull."""
+    tensions over the common stiffness, each falling by a metre per metre of rope taken in) keep
+    within the capstan ratio; slack both: no pull."""
     w, u = st.work, st.u
     e0, e1 = w[0, 0] - u[0, 0], w[1, 0] - u[1, 0]
     if e0 + e1 <= 0.0:
         return
-    if e0 > capstan * e1:      # rope into side 0
-        d = (e0 - capstan * e1) / (1.0 + capstan)
-    elif e1 > capstan * e0:    # into side 1
-        d = -(e1 - capstan * e0) / (1.0 + capstan)
-    else:
-        return
+    d = capstan_move(e0, e1, capstan, 1.0, 1.0)
     w[0, 0] -= d
     w[1, 0] += d
     st.rest[0] += d
@@ -234,8 +232,7 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     u, v, x = st.u, st.v, st.crosshead
     engine_mean = 0.0
     last = m.mass.shape[0] - 1
-    turn = math.pi - math.acos(min(1.0, max(-1.0, w[0, 2] * w[1, 2] + w[0, 3] * w[1, 3] + w[0, 4] * w[1, 4])))
-    capstan = math.exp(m.throat_friction * turn)
+    capstan = capstan_ratio(m.throat_friction, w[0, 2] * w[1, 2] + w[0, 3] * w[1, 3] + w[0, 4] * w[1, 4])
     for _ in range(n):
         _slide(st, capstan)
         pull = 0.0
