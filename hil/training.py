@@ -80,11 +80,17 @@ def train_artifact(cfg: Config, data_dir, kind: str, out, heldout=None, epochs: 
     if heldout is not None:
         say(f"validating on {heldout} ...")
         rom = ground_rom_of(Artifact(kind, comps, meta, str(out)), arrest_setup(cfg))
-        report = public(validate_rom(cfg, rom, heldout, fullorder_cases))
-        meta["validation"] = {k: report[k] for k in ("dataset", "worst", "median", "speed", "speedup_vs_fullorder")}
-        meta["validation"]["cases"] = [{k: c[k] for k in ("run_id", "errors")} for c in report["cases"]]
+        meta["validation"] = validation_record(public(validate_rom(cfg, rom, heldout, fullorder_cases)))
     save_artifact(out, kind, comps, meta)
     return meta
+
+
+def validation_record(report: dict) -> dict:
+    """What an artifact keeps of a validation report (hil.validation.public): the aggregates, the
+    landings left out, the speed-up, and each case's errors."""
+    rec = {k: report[k] for k in ("dataset", "worst", "median", "excluded", "speed", "speedup_vs_fullorder")}
+    rec["cases"] = [{k: c[k] for k in ("run_id", "errors")} for c in report["cases"]]
+    return rec
 
 
 def train_pod(cfg: Config, data_dir, energy_tol: float = POD_ENERGY_TOL, ecsw_tol: float = ECSW_TOL,

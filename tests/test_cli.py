@@ -40,3 +40,20 @@ def test_a_hook_that_does_not_fit_is_a_configuration_error(tmp_path, capsys):
     (tmp_path / "hook.toml").write_text(text)
     assert main(["fly", "--scenario", "arrest", "--hook-file", str(tmp_path / "hook.toml")]) == 2
     assert "hook" in capsys.readouterr().err
+
+
+def test_the_validation_an_artifact_keeps_is_what_train_prints():
+    """`tailhook train --heldout` prints the validation it keeps in the artifact (it once lacked the
+    landings left out, and the command failed after writing the artifact)."""
+    from hil.cli import _validation_text
+    from hil.training import validation_record
+
+    errors = {"peak_hook_load_err": 0.1, "peak_hook_load_10hz_err": 0.02, "stopping_distance_err": 0.001,
+              "hook_load_nrmse": 0.04, "gear_peak_err": 0.05, "hook_stress_err": 0.2, "hook_stress_10hz_err": 0.08}
+    report = {"dataset": "DATA/heldout", "worst": {**errors, "diverged": 0}, "median": {**errors, "diverged": 0},
+              "excluded": [{"run_id": "landing-0009", "energy_balance_error": 0.3, "reason": "suspect"}],
+              "speed": [{"run_id": "landing-0000", "fullorder_wall_s": 80.0, "rom_wall_s": 0.05, "speedup": 1600.0}],
+              "speedup_vs_fullorder": 1600.0, "model_hash": "x",
+              "cases": [{"run_id": "landing-0000", "errors": {**errors, "diverged": False}, "rom": {}}]}
+    text = _validation_text(validation_record(report))
+    assert "left out landing-0009" in text and "1600x" in text and "hook-load NRMSE" in text

@@ -1,6 +1,7 @@
 """The lumped components (rom/lumped): the arresting gear's momentum balance of its cables and
 crosshead, quasi-static equilibrium with the engine and symmetry of a centred pull, no force
-before the throat reaches the wire, and no allocation in steady-state stepping; the landing gears
+before the throat reaches the wire, the slide through the throat, the pendant's transverse waves
+against the wave equation, and no allocation in steady-state stepping; the landing gears
 against the full-order gears on the same prescribed touchdown."""
 
 import math
@@ -12,7 +13,8 @@ from numba.core.runtime import rtsys
 from scipy.spatial.transform import Rotation
 
 from hil.config import load_config
-from rom.lumped.arresting_gear import lumped_arrest_step, lumped_arresting_gear, lumped_engage, new_lumped_state
+from rom.lumped.arresting_gear import (PENDANT_MODES, lumped_arrest_step, lumped_arresting_gear, lumped_engage,
+                                      new_lumped_state, pendant_modes_kick, pendant_modes_step, pendant_shape)
 
 WIRE_X_M = 67.0
 FRAME_S = 1.0e-3
@@ -77,11 +79,12 @@ def test_a_slow_centred_pull_is_symmetric_and_balances_the_engine():
     # Quasi-static: the cables' pull on the crosshead equals the engine's force (inertia and the
     # dashpots' share well under a percent at 2 m/s).
     assert st.tension.sum() == pytest.approx(st.engine_N[0], rel=0.01)
-    # The pull on the throat is the two tensions along the pendant's sides.
+    # The pull on the throat is the two tensions along the pendant's sides, less the rope's ring from
+    # the catch (its slope at the throat of the order of 2 m/s over the 200 m/s of its waves).
     sheaves = np.array([[WIRE_X_M, -m.half_span_m, m.sheave_z_m], [WIRE_X_M, m.half_span_m, m.sheave_z_m]])
     d = sheaves - pos[-1]
     expect = sum(st.tension[s] * d[s] / np.linalg.norm(d[s]) for s in range(2))
-    np.testing.assert_allclose(forces[-1], expect, rtol=1e-9)
+    np.testing.assert_allclose(forces[-1], expect, rtol=5e-3)
 
 
 @pytest.mark.parametrize("friction", [0.0, 0.1])
@@ -110,6 +113,47 @@ def test_an_off_centre_pull_slides_the_pendant_under_the_capstan_law_toward_the_
     assert st.rest[1] - share0[1] > 1.0
     assert st.rest.sum() == pytest.approx(share0.sum(), rel=1e-12)
     assert st.tension.sum() == pytest.approx(st.engine_N[0], rel=0.01)
+
+
+@njit
+def _pull_side(modes, length_m, speed_mps, tension_N, kg_m, h, out):
+    """A pendant side at rest along y from its sheave (the origin) to the throat at y = length_m,
+    the throat pulled along x at speed_mps from t = 0: out[k] = t [s], the rope's angle at the throat
+    off its line [rad], its length beyond the chord [m]."""
+    a, rates = np.zeros((modes, 3)), np.zeros((modes, 3))
+    chord, shape = np.zeros(3), np.zeros(5)
+    pendant_modes_kick(rates, np.array([speed_mps, 0.0, 0.0]), np.zeros(3))
+    for k in range(out.shape[0]):
+        t = (k + 1) * h
+        ln = math.sqrt(length_m ** 2 + (speed_mps * t) ** 2)
+        chord[0], chord[1], chord[2] = speed_mps * t / ln, length_m / ln, 0.0
+        pendant_modes_step(a, rates, chord, ln, 0.0, tension_N, kg_m, h)
+        pendant_shape(a, rates, chord, ln, shape)
+        out[k, 0], out[k, 1], out[k, 2] = t, math.atan2(-shape[2], -shape[3]), shape[0]
+
+
+def test_a_pendant_side_pulled_from_rest_converges_to_the_travelling_kink_of_the_wave_equation():
+    """d'Alembert: a taut string (tension T, density rho) whose end is pulled sideways at V from
+    rest leaves that end at atan(V / c), c = sqrt(T / rho), straight to a kink running to the fixed
+    end at c, until the kink's reflection comes back at 2L / c; the rope then is longer than its chord
+    by sqrt((V t)^2 + (c t)^2) + L - c t - sqrt(L^2 + (V t)^2) (t < L / c)."""
+    length, speed, tension, kg_m, h = 20.0, 20.0, 3.0e5, 5.54, 2.5e-4
+    c = math.sqrt(tension / kg_m)
+    n = int(2.0 * length / c / h)
+    angle_err, length_err = {}, {}
+    for modes in (4, PENDANT_MODES, 16, 64):
+        out = np.zeros((n, 3))
+        _pull_side(modes, length, speed, tension, kg_m, h, out)
+        t = out[:, 0]
+        ring = (t > 0.3 * length / c) & (t < 1.7 * length / c)  # clear of the kink at either end
+        before = (t > 0.3 * length / c) & (t < 0.95 * length / c)
+        extra = np.hypot(speed * t, c * t) + length - c * t - np.hypot(length, speed * t)
+        angle_err[modes] = np.abs(out[ring, 1] / math.atan(speed / c) - 1.0).max()
+        length_err[modes] = np.abs(out[before, 2] / extra[before] - 1.0).max()
+    assert angle_err[4] > angle_err[PENDANT_MODES] > angle_err[16] > angle_err[64]
+    assert length_err[4] > length_err[PENDANT_MODES] > length_err[16] > length_err[64]
+    assert angle_err[64] < 0.02 and length_err[64] < 0.02  # measured 1.4 %, 0.8 %
+    assert angle_err[PENDANT_MODES] < 0.08                  # measured 7.1 %
 
 
 def test_lumped_stepping_allocates_nothing_in_steady_state():

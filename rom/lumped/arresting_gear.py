@@ -1,6 +1,7 @@
 """A lumped reduction of the full-order arresting gear (fullorder/components/arresting_gear.py):
 the same engine, dampers and cables, each purchase cable on the full-order model's nodes, moving
-along the cable only, driven by the hook throat's path; no fitted parameter.
+along the cable only, the pendant's sides as taut strings, driven by the hook throat's path; no
+fitted parameter.
 
 Per side s (port, starboard), along the cable from the throat to the engine:
   throat -[pendant side and sheave cable, tension-only spring k1, dashpot c1]- node 0
@@ -9,18 +10,26 @@ Per side s (port, starboard), along the cable from the throat to the engine:
 the n = segments + 1 nodes and their bars those of the full-order below-deck line (its taut 1.5 m
 dead end into the crosshead taken as rigid), the crosshead shared by both sides (its coordinate the
 payout per cable, as in the full-order model), against the engine F = F_acc(p) + c(p) (dp/dt)^2
-(engine_table) and its battery stop at p = 0. Each side pays out its geometric length: the
-distance from the throat to its deck sheave less its share of the pendant, which starts as that
-distance at engagement
-(lumped_engage: the wire caught, at the throat's place then) and changes as the pendant slides
-through the throat: frictionless up to the capstan law, the sides' pendant tensions kept within
-exp(mu theta) of each other (mu the throat's friction, theta the rope's turn at the throat), the
-full-order throat's law (fullorder/elements/segment_contact.py update_slides). One model
-serves every wire of a carrier (they share the configuration). The dampers are the full-order
-tables (damper_table) with quadratic damping, slower while they return. Explicit symplectic Euler
-at SUBSTEP_S (on the held-out landings' throat paths the 10 Hz hook load is the same from 1e-4 to
-5e-4 s); the tensions reported are their means over the frame (a tension-only contact resolved at
-the substep makes the last substep's value a biased sample).
+(engine_table) and its battery stop at p = 0. The dampers are the full-order tables (damper_table)
+with quadratic damping, slower while they return.
+
+Each side pays out its rope's length from the throat to its deck sheave less its share of the
+pendant, which starts as that distance at engagement (lumped_engage: the wire caught, at the
+throat's place then) and changes as the pendant slides through the throat: frictionless up to the
+capstan law, the sides' pendant tensions kept within exp(mu theta) of each other (mu the throat's
+friction, theta the rope's turn at the throat), the full-order throat's law
+(fullorder/elements/segment_contact.py update_slides).
+
+The rope from a sheave to the throat is the chord between them plus the side's transverse sine
+modes (pendant_modes_step): axially quasi-static (its longitudinal waves cross it in 10 ms), but
+transversely a taut string whose kinks cross it at sqrt(T / rho), 150-300 m/s, in 0.1-0.2 s, the
+scale of the 10 Hz loads. Caught at rest by a throat at 60 m/s, the rope trails behind the chord
+(pendant_modes_kick) and rings at about 5 Hz; its modes lengthen the side (pendant_shape: more
+stretch) and turn its pull at the throat toward the trailing rope. One model serves every wire of
+a carrier (they share the configuration). Explicit symplectic Euler at SUBSTEP_S (on the held-out
+landings' throat paths the 10 Hz hook load is the same from 1e-4 to 5e-4 s); the tensions reported
+are their means over the frame (a tension-only contact resolved at the substep makes the last
+substep's value a biased sample).
 
 Frame: the landing-area frame (x along the landing axis, y to starboard, z down).
 """
@@ -37,6 +46,8 @@ from fullorder.components.arresting_gear import damper_table, engine_table, purc
 from fullorder.elements.segment_contact import capstan_move, capstan_ratio
 
 SUBSTEP_S = 2.5e-4
+PENDANT_MODES = 8    # transverse sine modes per pendant side (the 10 Hz hook load within 0.1 % of 12 modes')
+MIN_WAVE_TENSION_N = 1.0e3  # a slack side's modes keep this much tension (a finite wave speed)
 
 
 class LumpedArrestingGear(NamedTuple):
@@ -60,6 +71,7 @@ class LumpedArrestingGear(NamedTuple):
     substep_s: float
     line_rest_m: np.ndarray    # (n,) m: each node's place along the unfolded below-deck line (purchase_line_m)
     throat_friction: float     # mu of the pendant in the throat (hook.toml contact.cable_friction)
+    pendant_kg_m: float        # the pendant's linear density [kg/m], for its transverse waves
 
 
 class LumpedArrestState(NamedTuple):
@@ -72,7 +84,11 @@ class LumpedArrestState(NamedTuple):
     tension: np.ndarray    # (2,) N: each side's pendant tension at the throat, mean over the last step
     purchase: np.ndarray   # (2,) N: each side's purchase-cable tension below the sheave damper, mean over the last step
     engine_N: np.ndarray   # (1,) N: the engine's force on the crosshead
-    work: np.ndarray       # (2, 5) per side: payout [m], its rate [m/s], unit vector to the sheave
+    modes: np.ndarray      # (2, PENDANT_MODES, 3) m: each side's transverse sine-mode amplitudes, off its chord
+    mode_rates: np.ndarray  # (2, PENDANT_MODES, 3) m/s
+    throat_vel: np.ndarray  # (3,) m/s: the throat's velocity in the last step (the modes take its changes)
+    work: np.ndarray       # (2, 10) per side: payout demand [m], its rate [m/s], the rope's direction from the
+                           # throat (3), the chord's unit vector sheave -> throat (3), its length [m] and rate [m/s]
 
 
 CROSSHEAD_GAP_M = 2.0  # the anchor damper's 0.5 m and the 1.5 m dead end, from node n-1 to the crosshead
@@ -111,13 +127,14 @@ def lumped_arresting_gear(gear: dict, throat_friction: float, substep_s: float =
         p["axial_damping_N_s"] / side, pc["axial_stiffness_N"] / bars, pc["axial_damping_N_s"] / bars, mass,
         crosshead_kg, np.array(xs, float), np.array(fs, float),
         np.array(cs, float), np.array(rs, float), ea_l, grid[1:].copy(), force[1:].copy(), c[1:].copy(),
-        float(substep_s), rest, float(throat_friction))
+        float(substep_s), rest, float(throat_friction), float(p["linear_density_kg_m"]))
 
 
 def new_lumped_state(m: LumpedArrestingGear) -> LumpedArrestState:
     n = m.mass.shape[0]
     return LumpedArrestState(np.zeros((2, n)), np.zeros((2, n)), np.zeros(2), np.full(1, np.nan), np.zeros(2),
-                             np.zeros(2), np.zeros(2), np.zeros(1), np.zeros((2, 5)))
+                             np.zeros(2), np.zeros(2), np.zeros(1), np.zeros((2, PENDANT_MODES, 3)),
+                             np.zeros((2, PENDANT_MODES, 3)), np.zeros(3), np.zeros((2, 10)))
 
 
 def line_width(m: LumpedArrestingGear) -> int:
@@ -151,6 +168,9 @@ def lumped_engage(m, st, wire_x_m, throat):
     for s in range(2):
         d0, d1, d2 = _to_sheave(m, st, s, throat)
         st.rest[s] = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    st.modes[:] = 0.0  # the pendant straight and at rest: the throat's velocity comes as a change at the first step
+    st.mode_rates[:] = 0.0
+    st.throat_vel[:] = 0.0
 
 
 @njit(cache=True, inline="always")
@@ -194,6 +214,66 @@ def _engine(m, p, rate):
 
 
 @njit(cache=True, inline="always")
+def pendant_modes_kick(a_rates, throat_vel, last_vel):
+    """The throat's velocity changed from last_vel to throat_vel (3,) [m/s], the rope not following
+    at once: the modes' rates a_rates (M, 3) take minus the change's sine series along the chord
+    (sigma from the sheave, 0, to the throat, 1: sum_m 2 (-1)^(m+1) / (m pi) sin(m pi sigma) = sigma)."""
+    for k in range(a_rates.shape[0]):
+        c = 2.0 * (1.0 if k % 2 == 0 else -1.0) / ((k + 1) * math.pi)
+        for i in range(3):
+            a_rates[k, i] -= c * (throat_vel[i] - last_vel[i])
+
+
+@njit(cache=True, inline="always")
+def pendant_modes_step(a, a_rates, chord, length_m, length_rate, tension_N, kg_m, h):
+    """Advance one side's transverse modes a, a_rates (M, 3) [m, m/s] by h [s] (symplectic Euler):
+    a taut string of tension tension_N between its fixed sheave and the throat, chord (3,) its unit
+    vector, length_m [m] growing at length_rate [m/s]; the rope fed in over the sheave comes in
+    without the modes' motion, so a growing span slows them by length_rate / length. The modes stay
+    off the chord (the chord's own direction is the axial, quasi-static motion)."""
+    c2 = max(tension_N, MIN_WAVE_TENSION_N) / kg_m / (length_m * length_m)
+    e0, e1, e2 = chord[0], chord[1], chord[2]
+    feed = max(length_rate, 0.0) / length_m
+    for k in range(a.shape[0]):
+        om2 = c2 * ((k + 1) * math.pi) ** 2
+        for i in range(3):
+            a_rates[k, i] -= h * (om2 * a[k, i] + feed * a_rates[k, i])
+            a[k, i] += h * a_rates[k, i]
+        pa = a[k, 0] * e0 + a[k, 1] * e1 + a[k, 2] * e2
+        pb = a_rates[k, 0] * e0 + a_rates[k, 1] * e1 + a_rates[k, 2] * e2
+        a[k, 0] -= pa * e0
+        a[k, 1] -= pa * e1
+        a[k, 2] -= pa * e2
+        a_rates[k, 0] -= pb * e0
+        a_rates[k, 1] -= pb * e1
+        a_rates[k, 2] -= pb * e2
+
+
+@njit(cache=True, inline="always")
+def pendant_shape(a, a_rates, chord, length_m, out):
+    """One side's shape from its modes: out (5,) = the rope's length beyond the chord [m]
+    (sum |a_m|^2 (m pi)^2 / 4L), its rate [m/s], and the rope's unit direction at the throat,
+    pointing away from it along the rope (minus the chord's, turned by the modes' slope there)."""
+    extra, extra_rate = 0.0, 0.0
+    t0, t1, t2 = chord[0], chord[1], chord[2]
+    for k in range(a.shape[0]):
+        q = (k + 1) * math.pi
+        sign = 1.0 if k % 2 == 1 else -1.0  # cos(m pi), m = k + 1
+        aa, ab = 0.0, 0.0
+        for i in range(3):
+            aa += a[k, i] * a[k, i]
+            ab += a[k, i] * a_rates[k, i]
+        extra += aa * q * q / (4.0 * length_m)
+        extra_rate += ab * q * q / (2.0 * length_m)
+        t0 += a[k, 0] * q * sign / length_m
+        t1 += a[k, 1] * q * sign / length_m
+        t2 += a[k, 2] * q * sign / length_m
+    tn = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+    out[0], out[1] = extra, extra_rate
+    out[2], out[3], out[4] = -t0 / tn, -t1 / tn, -t2 / tn
+
+
+@njit(cache=True, inline="always")
 def _slide(st, capstan):
     """The pendant through the throat: the sides' shares moved so that their stretches (their
     tensions over the common stiffness, each falling by a metre per metre of rope taken in) keep
@@ -216,23 +296,34 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     for i in range(3):
         force_out[i] = 0.0
     for s in range(2):
-        st.tension[s] = 0.0
         st.purchase[s] = 0.0
     if math.isnan(st.wire_x[0]):
+        for s in range(2):
+            st.tension[s] = 0.0
         return
     w = st.work
     for s in range(2):
         d0, d1, d2 = _to_sheave(m, st, s, throat)
         ln = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        w[s, 0] = ln - st.rest[s]
-        w[s, 1] = (d0 * throat_vel[0] + d1 * throat_vel[1] + d2 * throat_vel[2]) / ln
-        w[s, 2], w[s, 3], w[s, 4] = -d0 / ln, -d1 / ln, -d2 / ln
+        w[s, 5], w[s, 6], w[s, 7] = d0 / ln, d1 / ln, d2 / ln
+        w[s, 8] = ln
+        w[s, 9] = (d0 * throat_vel[0] + d1 * throat_vel[1] + d2 * throat_vel[2]) / ln
+    for s in range(2):  # the modes at the step (their waves take 0.1 s to cross), under the last step's tensions
+        pendant_modes_kick(st.mode_rates[s], throat_vel, st.throat_vel)
+        pendant_modes_step(st.modes[s], st.mode_rates[s], w[s, 5:8], w[s, 8], w[s, 9], st.tension[s],
+                           m.pendant_kg_m, dt)
+        pendant_shape(st.modes[s], st.mode_rates[s], w[s, 5:8], w[s, 8], w[s, 0:5])
+        w[s, 0] += w[s, 8] - st.rest[s]
+        w[s, 1] += w[s, 9]
+        st.tension[s] = 0.0
+    for i in range(3):
+        st.throat_vel[i] = throat_vel[i]
+    capstan = capstan_ratio(m.throat_friction, w[0, 2] * w[1, 2] + w[0, 3] * w[1, 3] + w[0, 4] * w[1, 4])
     n = max(1, int(round(dt / m.substep_s)))
     h = dt / n
     u, v, x = st.u, st.v, st.crosshead
     engine_mean = 0.0
     last = m.mass.shape[0] - 1
-    capstan = capstan_ratio(m.throat_friction, w[0, 2] * w[1, 2] + w[0, 3] * w[1, 3] + w[0, 4] * w[1, 4])
     for _ in range(n):
         _slide(st, capstan)
         pull = 0.0
@@ -255,6 +346,8 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
             vs[last] += h * (ahead - f_anchor) / m.mass[last]
             pull += f_anchor
             st.tension[s] += t1 / n
+            for i in range(3):
+                force_out[i] += t1 * w[s, 2 + i] / n
         fe = _engine(m, x[0], x[1])
         engine_mean += fe / n
         x[1] += h * (pull - fe) / m.crosshead_kg
@@ -266,9 +359,6 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
             x[0] = 0.0
             x[1] = max(x[1], 0.0)
     st.engine_N[0] = engine_mean
-    for s in range(2):
-        for i in range(3):
-            force_out[i] += st.tension[s] * w[s, 2 + i]
 
 
 @njit(cache=True)
