@@ -26,8 +26,9 @@ transversely a taut string whose kinks cross it at sqrt(T / rho), 150-300 m/s, i
 scale of the 10 Hz loads. Caught at rest by a throat at 60 m/s, the rope trails behind the chord
 (pendant_modes_kick) and rings at about 5 Hz; its modes lengthen the side (pendant_shape: more
 stretch) and turn its pull at the throat toward the trailing rope. One model serves every wire of
-a carrier (they share the configuration). Explicit symplectic Euler at SUBSTEP_S (on the held-out
-landings' throat paths the 10 Hz hook load is the same from 1e-4 to 5e-4 s); the tensions reported
+a carrier (they share the configuration). Explicit symplectic Euler at SUBSTEP_S for the cables and
+the crosshead (on the held-out landings' throat paths the 10 Hz hook load is the same from 1e-4 to
+5e-4 s), once a step for the modes; the tensions reported
 are their means over the frame (a tension-only contact resolved at the substep makes the last
 substep's value a biased sample).
 
@@ -232,21 +233,19 @@ def pendant_modes_step(a, a_rates, chord, length_m, length_rate, tension_N, kg_m
     without the modes' motion, so a growing span slows them by length_rate / length. The modes stay
     off the chord (the chord's own direction is the axial, quasi-static motion)."""
     c2 = max(tension_N, MIN_WAVE_TENSION_N) / kg_m / (length_m * length_m)
-    e0, e1, e2 = chord[0], chord[1], chord[2]
     feed = max(length_rate, 0.0) / length_m
     for k in range(a.shape[0]):
         om2 = c2 * ((k + 1) * math.pi) ** 2
         for i in range(3):
             a_rates[k, i] -= h * (om2 * a[k, i] + feed * a_rates[k, i])
             a[k, i] += h * a_rates[k, i]
-        pa = a[k, 0] * e0 + a[k, 1] * e1 + a[k, 2] * e2
-        pb = a_rates[k, 0] * e0 + a_rates[k, 1] * e1 + a_rates[k, 2] * e2
-        a[k, 0] -= pa * e0
-        a[k, 1] -= pa * e1
-        a[k, 2] -= pa * e2
-        a_rates[k, 0] -= pb * e0
-        a_rates[k, 1] -= pb * e1
-        a_rates[k, 2] -= pb * e2
+        pa, pb = 0.0, 0.0
+        for i in range(3):
+            pa += a[k, i] * chord[i]
+            pb += a_rates[k, i] * chord[i]
+        for i in range(3):
+            a[k, i] -= pa * chord[i]
+            a_rates[k, i] -= pb * chord[i]
 
 
 @njit(cache=True, inline="always")
@@ -346,8 +345,6 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
             vs[last] += h * (ahead - f_anchor) / m.mass[last]
             pull += f_anchor
             st.tension[s] += t1 / n
-            for i in range(3):
-                force_out[i] += t1 * w[s, 2 + i] / n
         fe = _engine(m, x[0], x[1])
         engine_mean += fe / n
         x[1] += h * (pull - fe) / m.crosshead_kg
@@ -359,6 +356,9 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
             x[0] = 0.0
             x[1] = max(x[1], 0.0)
     st.engine_N[0] = engine_mean
+    for s in range(2):  # along the rope's direction at the throat, held over the step
+        for i in range(3):
+            force_out[i] += st.tension[s] * w[s, 2 + i]
 
 
 @njit(cache=True)
