@@ -18,6 +18,7 @@ over; the new wire starts at rest), which keeps the banded matrix narrow.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -508,12 +509,19 @@ class ArrestRun:
         return out
 
 
+@functools.lru_cache(maxsize=64)
+def _butterworth(cutoff: float) -> tuple:
+    """The 2nd-order Butterworth design at cutoff (fraction of Nyquist), made once per cutoff."""
+    from scipy.signal import butter
+    return butter(2, cutoff)
+
+
 def lowpass(x: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
     """Zero-phase 4th-order Butterworth low-pass (the rigid-body response, as loads reports quote it)."""
-    from scipy.signal import butter, filtfilt
+    from scipy.signal import filtfilt
     if x.size < 16:
         return x
-    bb, aa = butter(2, cutoff_hz * 2.0 * dt)
+    bb, aa = _butterworth(cutoff_hz * 2.0 * dt)
     return filtfilt(bb, aa, x)
 
 

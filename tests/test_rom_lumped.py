@@ -102,9 +102,10 @@ def test_an_off_centre_pull_slides_the_pendant_under_the_capstan_law_toward_the_
     u = d / np.linalg.norm(d, axis=1, keepdims=True)
     theta = math.pi - math.acos(u[0] @ u[1])
     # Each side's elastic stretch (its tension over the common stiffness) at the frame's end, the
-    # last substep's motion on top of the slide's ratio; the frame's mean tensions with the dashpots.
+    # last substep's motion on top of the slide's ratio (with friction +3.2 % at the 0.5 ms substep,
+    # +1.5 % at 0.25 ms); the frame's mean tensions with the dashpots (+2.0 %).
     stretch = st.work[:, 0] - st.u[:, 0]
-    assert stretch[1] / stretch[0] == pytest.approx(math.exp(friction * theta), rel=0.03)
+    assert stretch[1] / stretch[0] == pytest.approx(math.exp(friction * theta), rel=0.04)
     assert st.tension[1] / st.tension[0] == pytest.approx(math.exp(friction * theta), rel=0.03)
     assert forces[-1, 1] < (-0.05 if friction == 0.0 else 0.0) * np.linalg.norm(forces[-1])
     # The rope went into the short (starboard) side, metres of it; the pendant's length is kept.
@@ -169,44 +170,73 @@ def test_lumped_stepping_allocates_nothing_in_steady_state():
     assert allocations(3000) == allocations(10)
 
 
-def _touchdown_pose(t: float):
-    """A prescribed touchdown: 60 m/s along the deck, pitched 2 deg and rolled 1.5 deg, sinking at
-    3 m/s and flaring to level over 0.3 s, the left main wheel 5 cm above the deck at t = 0."""
+def _touchdown_pose(t: float, pitch_deg: float = 2.0, sink_mps: float = 3.0):
+    """A prescribed touchdown: 60 m/s along the deck, pitched pitch_deg and rolled 1.5 deg, sinking at
+    sink_mps and flaring to level over 0.3 s, the left main wheel 5 cm above the deck at t = 0 (at
+    2 deg of pitch)."""
     from fullorder.arrest import BodyState
 
-    r = Rotation.from_euler("ZYX", [0.0, 2.0, 1.5], degrees=True).as_matrix()
+    r = Rotation.from_euler("ZYX", [0.0, pitch_deg, 1.5], degrees=True).as_matrix()
     tf = min(t, 0.3)
-    z = 3.0 * (tf - tf * tf / 0.6)
-    vz = 3.0 * max(0.0, 1.0 - t / 0.3)
+    z = sink_mps * (tf - tf * tf / 0.6)
+    vz = sink_mps * max(0.0, 1.0 - t / 0.3)
     return BodyState(np.array([60.0 * t, 0.0, -2.05 + z]), np.array([60.0, 0.0, vz]), r, np.zeros(3))
 
 
-def test_the_lumped_gears_are_the_full_order_gears_on_a_prescribed_touchdown():
+@pytest.mark.parametrize("pitch_deg, sink_mps, loads", [(2.0, 3.0, "nose 19 kN, mains 63 and 92 kN"),
+                                                        (-1.0, 4.5, "nose 397 kN, mains 195 and 446 kN")])
+def test_the_lumped_gears_are_the_full_order_gears_on_a_prescribed_touchdown(pitch_deg, sink_mps, loads):
     """The same airframe path through the full-order gears-only model (Newmark, 0.2 ms) and the
-    lumped gears (1 ms frames): every gear's peak tire load and stroke agree to 1 % (0.2 % measured)."""
+    lumped gears (1 ms frames, one substep): every gear's peak tire load and stroke agree to 2 %, the
+    spin-up (longitudinal) force to 5 % (measured: up to 1.1 % and 4.5 %, the Euler step's
+    first-order error; 0.2 % and 1 % at 0.25 ms substeps). Hard and nose down, the nose wheel's
+    friction slope over its tread mass is too stiff for an explicit step of 1 ms (mu F_n h / (v_s m)
+    = 9 against a limit of 2): the slip chattered and the peak longitudinal force was 8 times the
+    full-order one."""
     from fullorder.arrest import COL, GEAR_NAMES, ArrestRun
     from hil.scenario.arrest import arrest_setup
     from rom.lumped.landing_gear import LOADS, lumped_gears_run, lumped_landing_gears, new_gear_state
 
+    def pose(t):
+        return _touchdown_pose(t, pitch_deg, sink_mps)
+
     cfg = load_config().with_value("scenario", "arrest.time_limit_s", 0.4)
     setup = arrest_setup(cfg)
-    fom = ArrestRun(setup, _touchdown_pose(0.0), airframe=lambda t, dt, w: _touchdown_pose(t + dt),
-                    parts=GEAR_NAMES).run()
+    fom = ArrestRun(setup, pose(0.0), airframe=lambda t, dt, w: pose(t + dt), parts=GEAR_NAMES).run()
     frames = np.arange(0.0, 0.4, FRAME_S)
     xs, rs = np.zeros((frames.size, 13)), np.zeros((frames.size, 3, 3))
     for k, t in enumerate(frames):
-        pose = _touchdown_pose(t)
-        q = Rotation.from_matrix(pose.attitude).as_quat()  # scalar last
-        xs[k, :3], xs[k, 3:6], xs[k, 6], xs[k, 7:10] = pose.position, pose.velocity, q[3], q[:3]
-        rs[k] = pose.attitude
+        p = pose(t)
+        q = Rotation.from_matrix(p.attitude).as_quat()  # scalar last
+        xs[k, :3], xs[k, 3:6], xs[k, 6], xs[k, 7:10] = p.position, p.velocity, q[3], q[:3]
+        rs[k] = p.attitude
     m = lumped_landing_gears(setup)
-    wrenches, loads = np.zeros((frames.size, 3, 6)), np.zeros((frames.size, 3, len(LOADS)))
-    lumped_gears_run(m, new_gear_state(), xs, rs, FRAME_S, wrenches, loads)
+    wrenches, loads_ = np.zeros((frames.size, 3, 6)), np.zeros((frames.size, 3, len(LOADS)))
+    lumped_gears_run(m, new_gear_state(), xs, rs, FRAME_S, wrenches, loads_)
     for g, name in enumerate(GEAR_NAMES):
         ref = fom.log[:, COL[f"{name}_tire_N"]].max()
-        assert ref > 1.5e4, name  # every gear took load: nose 19 kN, mains 63 and 92 kN
-        assert loads[:, g, 0].max() == pytest.approx(ref, rel=0.01), name
-        assert loads[:, g, 3].max() == pytest.approx(fom.log[:, COL[f"{name}_stroke_m"]].max(), rel=0.01), name
+        assert ref > 1.5e4, (name, loads)  # every gear took load
+        assert loads_[:, g, 0].max() == pytest.approx(ref, rel=0.02), name
+        assert loads_[:, g, 3].max() == pytest.approx(fom.log[:, COL[f"{name}_stroke_m"]].max(), rel=0.02), name
+        spin_up = np.abs(fom.log[:, COL[f"{name}_tire_long_N"]]).max()
+        assert np.abs(loads_[:, g, 1]).max() == pytest.approx(spin_up, rel=0.05), name
+
+
+def test_the_lumped_gears_substep_is_split_where_their_stiffest_spring_needs_it():
+    """stable_substep_s is symplectic Euler's limit 2 (sqrt(1 + zeta^2) - zeta) / omega of the
+    stiffest spring (the nose strut's lateral spring: 1.23 ms); four times as stiff, the 1 ms frame
+    is stepped in two."""
+    from hil.scenario.arrest import arrest_setup
+    from rom.lumped.landing_gear import lumped_landing_gears, stable_substep_s
+
+    cfg = load_config()
+    lg = cfg.landing_gear
+    omega = np.sqrt(lg["strut"]["lateral_stiffness_N_m"] / lg["nose"]["unsprung_mass_kg"])
+    zeta = lg["strut"]["lateral_damping_N_s_m"] / (2.0 * lg["nose"]["unsprung_mass_kg"] * omega)
+    assert stable_substep_s(lg) == pytest.approx(2.0 * (np.hypot(1.0, zeta) - zeta) / omega, rel=1e-12)
+    assert lumped_landing_gears(arrest_setup(cfg)).substep_s == FRAME_S
+    stiff = cfg.with_value("landing_gear", "strut.lateral_stiffness_N_m", 4.0 * lg["strut"]["lateral_stiffness_N_m"])
+    assert lumped_landing_gears(arrest_setup(stiff)).substep_s == FRAME_S / 2
 
 
 def _hook_frames(m, st, pull, n, x=None):

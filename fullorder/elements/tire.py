@@ -31,6 +31,35 @@ _RADIUS, _DAMPING, _ONSET, _FRICTION, _SLIP_V, _ROLL = range(6)
 
 
 @njit(cache=True, inline="always")
+def rolling_direction(par, nx, ny, nz):
+    """The rolling direction t of a tire of parameters par (TIRE_PARAMETERS): its roll axis
+    projected on the plane of unit normal n, unit."""
+    a0, a1, a2 = par[_ROLL], par[_ROLL + 1], par[_ROLL + 2]
+    an = a0 * nx + a1 * ny + a2 * nz
+    t0, t1, t2 = a0 - an * nx, a1 - an * ny, a2 - an * nz
+    tl = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+    return t0 / tl, t1 / tl, t2 / tl
+
+
+@njit(cache=True, inline="always")
+def friction_slope(tr, k, plane, out, diag):
+    """Tire k's slip friction at its last tire_force (out, diag: what it wrote) linearised in the
+    slip: F_t(w + dw) = F_t(w) - a (P - u u^T) dw, P the plane's projector. Returns (a [N s/m],
+    u = w / sqrt(|w|^2 + v_s^2) (3), the rolling direction t (3)); a = 0 with no normal force."""
+    par = tr.par[k]
+    nx, ny, nz = plane[3], plane[4], plane[5]
+    t0, t1, t2 = rolling_direction(par, nx, ny, nz)
+    fn = diag[0]
+    if fn <= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, t0, t1, t2
+    mu_fn = par[_FRICTION] * fn
+    sl = math.sqrt(diag[4] * diag[4] + par[_SLIP_V] ** 2)
+    # F_t = -mu F_n w / sl = out[0:3] - F_n n, so u = w / sl = -F_t / (mu F_n).
+    u0, u1, u2 = -(out[0] - fn * nx) / mu_fn, -(out[1] - fn * ny) / mu_fn, -(out[2] - fn * nz) / mu_fn
+    return mu_fn / sl, u0, u1, u2, t0, t1, t2
+
+
+@njit(cache=True, inline="always")
 def tire_force(tr, k, plane, pos, vel, out, diag):
     """Tire k of the group tr (model.tires): force on the axle out[0:3] and generalized force on the
     spin coordinate out[3]. Returns (stored energy, dissipated power, power delivered by the plane)."""
@@ -51,11 +80,7 @@ def tire_force(tr, k, plane, pos, vel, out, diag):
     fn = fs + par[_DAMPING] * ramp * delta_rate
     if fn <= 0.0:
         return es, fs * delta_rate, 0.0
-    a0, a1, a2 = par[_ROLL], par[_ROLL + 1], par[_ROLL + 2]
-    an = a0 * nx + a1 * ny + a2 * nz
-    t0, t1, t2 = a0 - an * nx, a1 - an * ny, a2 - an * nz
-    tl = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
-    t0, t1, t2 = t0 / tl, t1 / tl, t2 / tl
+    t0, t1, t2 = rolling_direction(par, nx, ny, nz)
     spin = vel[3]
     w0, w1, w2 = r0 - vn * nx - spin * t0, r1 - vn * ny - spin * t1, r2 - vn * nz - spin * t2
     sl = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2 + par[_SLIP_V] ** 2)

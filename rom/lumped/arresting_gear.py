@@ -46,7 +46,7 @@ from numba import njit
 from fullorder.components.arresting_gear import damper_table, engine_table, purchase_line_m
 from fullorder.elements.segment_contact import capstan_move, capstan_ratio
 
-SUBSTEP_S = 2.5e-4
+SUBSTEP_S = 5.0e-4
 PENDANT_MODES = 8    # transverse sine modes per pendant side (the 10 Hz hook load within 0.1 % of 12 modes')
 MIN_WAVE_TENSION_N = 1.0e3  # a slack side's modes keep this much tension (a finite wave speed)
 

@@ -6,27 +6,34 @@ with the airframe's motion over the frame given. No fitted parameter.
 The gears-only model is built once per configuration at the identity pose, so its body-frame data
 stay in the body frame: the airframe's attitude R (body -> frame) is the body's rotation. Over a
 frame the airframe moves at its frame-start velocity and angular velocity; the axles and spins
-step by symplectic Euler at SUBSTEP_S (driven by the held-out landings' full-order airframe paths,
-the tire peaks are the full-order ones to 0.1 % at every substep from 5e-5 to 5e-4 s). The wrench
-each gear puts on the airframe (force [N], moment about the CG [N m], frame) and its loads are
-means over the frame.
+step by symplectic Euler, explicit in the strut's and the tire's normal forces and linearly
+implicit in the tire's slip friction (_velocity_update). The substep is the frame itself
+(SUBSTEP_S) unless the gears' stiffest linear spring needs less (stable_substep_s: the nose strut's
+lateral spring on its axle, 1.23 ms for the shipped gears; 1.2 ms ran stable on the held-out
+landings' full-order airframe paths, 1.3 ms blew up). On those paths at 1 ms the peak tire loads
+are the full-order ones to 0.6 %, the spin-up forces to 3 %. The wrench each gear puts on the
+airframe (force [N], moment about the CG [N m], frame) and its loads are means over the frame.
 
 Frame: the landing-area frame (z down, deck at z = 0, the deck plane at rest in it).
 """
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from fullorder.elements.strut import strut_force
-from fullorder.elements.tire import tire_force
+from fullorder.elements.tire import friction_slope, tire_force
+from fullorder.linalg import band_lu_solve
 
 from ..features import GEAR_DIAGNOSTICS
 
-SUBSTEP_S = 2.5e-4
+SUBSTEP_S = 1.0e-3  # s, the longest substep
+STABILITY_MARGIN = 0.85  # the substep at most this fraction of stable_substep_s
+_FULL_BAND = 3  # the velocity update's 4 x 4 system, dense, in fullorder.linalg's band storage
 N_GEAR = 3
 # LumpedGearState.load columns: rom.features GEAR_DIAGNOSTICS (tire normal, longitudinal, lateral
 # force [N], stroke [m], strut axial force [N]), then the strut's gas and oil force [N].
@@ -53,10 +60,29 @@ class LumpedGearState(NamedTuple):
     work: np.ndarray       # (8, 9): strut pos, vel, out; tire pos, vel, out; plane; body offsets
     rot: np.ndarray        # (3, 3, 3): body rotation now, its increment, their product
     diag: np.ndarray       # (2, 6): strut, tire diagnostics of the last substep
+    solve: np.ndarray      # (8, 4): a substep's velocity update (_velocity_update)
 
 
-def lumped_landing_gears(setup, substep_s: float = SUBSTEP_S) -> LumpedLandingGears:
-    """The gears of an arrest setup (fullorder.arrest.ArrestSetup)."""
+def stable_substep_s(landing_gear: dict) -> float:
+    """The longest stable symplectic Euler step [s] of the gears' linear axle springs (the strut's
+    lateral and end-stop springs, the tire's stiffest segment, each on its gear's unsprung mass with
+    its own damping): 2 (sqrt(1 + zeta^2) - zeta) / omega, the least over them."""
+    strut = landing_gear["strut"]
+    limits = []
+    for gear in (landing_gear["nose"], landing_gear["main"]):
+        m = gear["unsprung_mass_kg"]
+        tire_k = np.max(np.diff(gear["tire_force_N"]) / np.diff(gear["tire_deflection_m"]))
+        for k, c in ((strut["lateral_stiffness_N_m"], strut["lateral_damping_N_s_m"]),
+                     (strut["stop_stiffness_N_m"], 0.0), (tire_k, gear["tire_damping_N_s_m"])):
+            omega = math.sqrt(k / m)
+            zeta = c / (2.0 * m * omega)
+            limits.append(2.0 * (math.sqrt(1.0 + zeta * zeta) - zeta) / omega)
+    return min(limits)
+
+
+def lumped_landing_gears(setup, substep_s: float | None = None) -> LumpedLandingGears:
+    """The gears of an arrest setup (fullorder.arrest.ArrestSetup), stepped at substep_s [s] (None:
+    SUBSTEP_S split as the gears' stability needs, STABILITY_MARGIN of stable_substep_s at most)."""
     from fullorder.arrest import GEAR_NAMES, BodyState, build_model
 
     pose = BodyState(np.zeros(3), np.zeros(3), np.eye(3), np.zeros(3))
@@ -65,6 +91,8 @@ def lumped_landing_gears(setup, substep_s: float = SUBSTEP_S) -> LumpedLandingGe
     axle = np.array([fe.x0[built.gears[g].axle] for g in GEAR_NAMES], float)
     lg = setup.landing_gear
     tables = [lg["nose" if g == "nose" else "main"] for g in GEAR_NAMES]
+    if substep_s is None:
+        substep_s = SUBSTEP_S / math.ceil(SUBSTEP_S / (STABILITY_MARGIN * stable_substep_s(lg)))
     return LumpedLandingGears(fe.struts, fe.tires, axle, np.array([t["unsprung_mass_kg"] for t in tables], float),
                               np.array([t["wheel_inertia_kg_m2"] / t["tire_radius_m"] ** 2 for t in tables], float),
                               float(fe.gravity[2]), float(substep_s))
@@ -74,7 +102,8 @@ def new_gear_state() -> LumpedGearState:
     work = np.zeros((8, 9))
     work[6, 5] = -1.0  # the deck plane: through the origin, normal up (-z), at rest
     return LumpedGearState(np.full((N_GEAR, 6), np.nan), np.zeros(N_GEAR), np.zeros((N_GEAR, 6)),
-                           np.zeros((N_GEAR, len(LOADS))), work, np.zeros((3, 3, 3)), np.zeros((2, 6)))
+                           np.zeros((N_GEAR, len(LOADS))), work, np.zeros((3, 3, 3)), np.zeros((2, 6)),
+                           np.zeros((2 * _FULL_BAND + 2, 4)))
 
 
 @njit(cache=True)
@@ -93,6 +122,35 @@ def _start(m, st, x, r):
         st.axle[g, 4] = x[4] + wz * d0 - wx * d2
         st.axle[g, 5] = x[5] + wx * d1 - wy * d0
         st.spin[g] = 0.0
+
+
+@njit(cache=True, inline="always")
+def _velocity_update(m, g, tires, plane, so, to, tire_diag, h, a):
+    """Gear g's change of axle velocity and tread speed over a substep h [s] into a[7, :4] (a: (8, 4)
+    scratch, the system in band storage above it): explicit in the strut's and the tire's normal
+    force, linearly implicit in the tire's slip friction, (M + h dF/dq) dq = h F for q = (axle
+    velocity (3), tread speed). Explicit, the friction's slope (mu F_n / v_s: 180 kN s/m at a 600 kN
+    nose load) over the wheel's 13 kg made the slip chatter at 0.25 ms substeps (on the held-out
+    landings' full-order airframe paths the nose tire's peak longitudinal force, a frame's mean, was
+    1.7 to 14 times the full-order one)."""
+    fa, u0, u1, u2, t0, t1, t2 = friction_slope(tires, g, plane, to, tire_diag)
+    ha = h * fa
+    u = (u0, u1, u2)
+    t = (t0, t1, t2)
+    n = (plane[3], plane[4], plane[5])
+    ut = u0 * t0 + u1 * t1 + u2 * t2
+    b = _FULL_BAND
+    rhs = a[2 * b + 1]
+    for i in range(3):  # the slip w = P v - s t: dF/dq = -a (B^T B - c c^T), B = [P, -t], c = (u, -u.t)
+        for j in range(3):
+            a[b + i - j, j] = ha * ((1.0 if i == j else 0.0) - n[i] * n[j] - u[i] * u[j])
+        a[b, i] += m.axle_kg[g]
+        a[b + i - 3, 3] = a[b + 3 - i, i] = ha * (u[i] * ut - t[i])
+        rhs[i] = h * (so[6 + i] + to[i])
+    rhs[2] += h * m.axle_kg[g] * m.gravity_mps2
+    a[b, 3] = m.spin_kg[g] + ha * (1.0 - ut * ut)
+    rhs[3] = h * to[3]
+    band_lu_solve(a[:2 * b + 1], b, rhs)  # symmetric positive definite (the masses): no pivot collapses
 
 
 @njit(cache=True, inline="always")
@@ -143,13 +201,12 @@ def lumped_gears_step(m, st, x, r, dt):
             ld[4] += sd[2] / n
             ld[5] += sd[3] / n
             ld[6] += sd[4] / n
+            _velocity_update(m, g, tires, plane, so, to, st.diag[1], h, st.solve)
+            dq = st.solve[2 * _FULL_BAND + 1]
             for c in range(3):
-                acc = (so[6 + c] + to[c]) / m.axle_kg[g]
-                if c == 2:
-                    acc += m.gravity_mps2
-                st.axle[g, 3 + c] += h * acc
+                st.axle[g, 3 + c] += dq[c]
                 st.axle[g, c] += h * st.axle[g, 3 + c]
-            st.spin[g] += h * to[3] / m.spin_kg[g]
+            st.spin[g] += dq[3]
 
 
 @njit(cache=True)
