@@ -101,6 +101,26 @@ def test_validation_errors_measure_known_differences():
     assert case_errors(rom, rom_log, fom, t, hook)["diverged"]
 
 
+def test_a_trap_that_blows_up_is_diverged_before_its_numbers_overflow():
+    """An explicit step past its stability limit grows by orders of magnitude a frame, finite for
+    tens of frames (the lumped gears at 1.5 ms substeps reached 1e300 N): past the speed of sound or
+    100 MN of ground force the trap ends diverged; a trap's state and loads continue."""
+    x13 = np.zeros(13)
+    x13[3], x13[6] = 60.0, 1.0
+    ev = np.full(6, np.nan)
+    engaged = np.ones(1, np.int64)
+
+    def outcome(x, wrench):
+        return rom_trap.trap_outcome(0.5, x, wrench, engaged, ev.copy(), 1.0, 200.0)
+
+    assert outcome(x13, np.array([-9.0e5, 1.0e4, 5.0e5, 0.0, 1.0e6, 0.0])) == rom_trap.CONTINUE
+    assert outcome(x13, np.array([-2.0e8, 0.0, 0.0, 0.0, 0.0, 0.0])) == rom_trap.DIVERGED
+    fast = x13.copy()
+    fast[5] = 400.0
+    assert outcome(fast, np.zeros(6)) == rom_trap.DIVERGED
+    assert outcome(x13, np.array([np.nan, 0.0, 0.0, 0.0, 0.0, 0.0])) == rom_trap.DIVERGED
+
+
 def test_validation_leaves_out_landings_whose_full_order_result_is_suspect():
     def run(kind, status, balance):
         return {"kind": kind, "status": status, "energy_balance_error": balance}

@@ -57,6 +57,10 @@ _WRENCH_COLS = np.array([COL[f"{'hook' if c == 'arrest' else c}_on_airframe_fx_N
 _C_T, _C_X, _C_ROLL, _C_P, _C_QUAT, _C_WIRE, _C_ENGAGED = (COL[c] for c in ("t_s", "x_m", "roll_rad", "p_rps", "quat_w",
                                                                             "wire", "engaged"))
 STOPPED, BOLTER, TIME_LIMIT, DIVERGED = 0, 1, 2, 3
+# Beyond these a trap has blown up though its numbers are still finite (an explicit step past its
+# stability limit grows by orders of magnitude a frame, and reaches inf only after tens of frames):
+DIVERGED_SPEED_MPS = 340.0     # the airframe's speed, the speed of sound (a trap starts below 90 m/s)
+DIVERGED_FORCE_N = 1.0e8       # the ground's force on the airframe, 100 times a trap's largest hook load
 OUTCOMES = ("stopped", "bolter", "time limit", "diverged")
 
 
@@ -120,7 +124,8 @@ def trap_inputs(x, x13, r):
 def trap_outcome(t, x13, wrench, engaged, ev, stop_speed, length_m):
     """After the ROMs' frame at time t after the handover (wrench: GroundState.wrench, engaged:
     GroundState.engaged): engagement into ev (TrapScratch.events); returns the outcome (STOPPED,
-    BOLTER, DIVERGED) or CONTINUE."""
+    BOLTER, DIVERGED: a state or wrench not finite, or past DIVERGED_SPEED_MPS or DIVERGED_FORCE_N)
+    or CONTINUE."""
     if np.isnan(ev[0]) and engaged[0] == 1:
         ev[0], ev[1] = t, x13[0]
         ev[2] = math.sqrt(x13[3] ** 2 + x13[4] ** 2 + x13[5] ** 2)
@@ -129,7 +134,8 @@ def trap_outcome(t, x13, wrench, engaged, ev, stop_speed, length_m):
         finite = finite and math.isfinite(x13[i])
     for i in range(6):
         finite = finite and math.isfinite(wrench[i])
-    if not finite:
+    if not finite or x13[3] ** 2 + x13[4] ** 2 + x13[5] ** 2 > DIVERGED_SPEED_MPS ** 2 or \
+            wrench[0] ** 2 + wrench[1] ** 2 + wrench[2] ** 2 > DIVERGED_FORCE_N ** 2:
         return DIVERGED
     if not np.isnan(ev[0]) and x13[3] < stop_speed:
         ev[3] = t
