@@ -28,9 +28,8 @@ scale of the 10 Hz loads. Caught at rest by a throat at 60 m/s, the rope trails 
 stretch) and turn its pull at the throat toward the trailing rope. One model serves every wire of
 a carrier (they share the configuration). Explicit symplectic Euler at SUBSTEP_S for the cables and
 the crosshead (on the held-out landings' throat paths the 10 Hz hook load is the same from 1e-4 to
-5e-4 s), once a step for the modes; the tensions reported
-are their means over the frame (a tension-only contact resolved at the substep makes the last
-substep's value a biased sample).
+5e-4 s), once a step for the modes; the tensions reported are their means over the frame (a
+tension-only contact resolved at the substep makes the last substep's value a biased sample).
 
 Frame: the landing-area frame (x along the landing axis, y to starboard, z down).
 """

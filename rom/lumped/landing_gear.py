@@ -125,23 +125,23 @@ def _start(m, st, x, r):
 
 
 @njit(cache=True, inline="always")
-def _velocity_update(m, g, tires, plane, so, to, tire_diag, h, a):
-    """Gear g's change of axle velocity and tread speed over a substep h [s] into a[7, :4] (a: (8, 4)
-    scratch, the system in band storage above it): explicit in the strut's and the tire's normal
-    force, linearly implicit in the tire's slip friction, (M + h dF/dq) dq = h F for q = (axle
-    velocity (3), tread speed). Explicit, the friction's slope (mu F_n / v_s: 180 kN s/m at a 600 kN
-    nose load) over the wheel's 13 kg made the slip chatter at 0.25 ms substeps (on the held-out
-    landings' full-order airframe paths the nose tire's peak longitudinal force, a frame's mean, was
-    1.7 to 14 times the full-order one)."""
-    fa, u0, u1, u2, t0, t1, t2 = friction_slope(tires, g, plane, to, tire_diag)
-    ha = h * fa
+def _velocity_update(m, g, tires, plane, so, to, tire_diag, h, scratch):
+    """Gear g's change of axle velocity and tread speed over a substep h [s] into scratch[7]
+    (scratch: (8, 4), the system in band storage above it): explicit in the strut's and the tire's
+    normal force, linearly implicit in the tire's slip friction, (M + h dF/dq) dq = h F for q =
+    (axle velocity (3), tread speed). Explicit, the friction's slope (mu F_n / v_s: 180 kN s/m at a
+    600 kN nose load) over the wheel's 13 kg made the slip chatter at 0.25 ms substeps (on the
+    held-out landings' full-order airframe paths the nose tire's peak longitudinal force, a frame's
+    mean, was 1.7 to 14 times the full-order one)."""
+    slope, u0, u1, u2, t0, t1, t2 = friction_slope(tires, g, plane, to, tire_diag)
+    ha = h * slope
     u = (u0, u1, u2)
     t = (t0, t1, t2)
     n = (plane[3], plane[4], plane[5])
     ut = u0 * t0 + u1 * t1 + u2 * t2
     b = _FULL_BAND
-    rhs = a[2 * b + 1]
-    for i in range(3):  # the slip w = P v - s t: dF/dq = -a (B^T B - c c^T), B = [P, -t], c = (u, -u.t)
+    a, rhs = scratch[:2 * b + 1], scratch[2 * b + 1]
+    for i in range(3):  # the slip w = P v - s t: dF/dq = -slope (B^T B - c c^T), B = [P, -t], c = (u, -u.t)
         for j in range(3):
             a[b + i - j, j] = ha * ((1.0 if i == j else 0.0) - n[i] * n[j] - u[i] * u[j])
         a[b, i] += m.axle_kg[g]
@@ -150,7 +150,7 @@ def _velocity_update(m, g, tires, plane, so, to, tire_diag, h, a):
     rhs[2] += h * m.axle_kg[g] * m.gravity_mps2
     a[b, 3] = m.spin_kg[g] + ha * (1.0 - ut * ut)
     rhs[3] = h * to[3]
-    band_lu_solve(a[:2 * b + 1], b, rhs)  # symmetric positive definite (the masses): no pivot collapses
+    band_lu_solve(a, b, rhs)  # symmetric positive definite (the masses): no pivot collapses
 
 
 @njit(cache=True, inline="always")
