@@ -12,7 +12,8 @@ import numpy as np
 
 from rom.artifact import Artifact, ArtifactError
 from rom.handle import new_handle
-from rom.runtime import FRAME_S, GroundRom, ground_frames, handle_frame, load_ground_rom, new_ground_state
+from rom.runtime import (FRAME_S, GroundRom, NeuralLandingGears, ground_frames, handle_frame, load_ground_rom,
+                         new_ground_state)
 
 from .config import Config
 
@@ -31,7 +32,7 @@ class LoadedRom:
         pod = self.artifact.kind == "pod"
         return {"kind": self.artifact.kind, "artifact": self.path, "model_hash_match": self.model_hash_match,
                 "trained_on": self.artifact.meta["provenance"]["dataset"],
-                "components": {"gears": "neural" if self.model.neural_gears else "lumped full-order",
+                "components": {"gears": "neural" if isinstance(self.model.landing_gears, NeuralLandingGears) else "lumped full-order",
                                "arresting gear": "POD-ECSW" if pod else "lumped full-order",
                                "hook": "lumped full-order", "hook stress": "none" if pod else "neural"}}
 

@@ -55,13 +55,13 @@ NO_MIRROR = np.ones(max(len(o) for o in OUTPUTS.values()))
 FAR_PAST_WIRE_M = 150.0  # past-wire feature clamp [m], beyond any run-out; also "no wire ahead"
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def euler_angles(r):
     """(roll, pitch, yaw) [rad] of the body -> frame matrix r (Z-Y-X)."""
     return (np.arctan2(r[2, 1], r[2, 2]), -np.arcsin(min(1.0, max(-1.0, r[2, 0]))), np.arctan2(r[1, 0], r[0, 0]))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _point(x, r, point_b):
     """Position and velocity (frame) of the body point point_b: (px, py, pz, vx, vy, vz)."""
     dx = r[0, 0] * point_b[0] + r[0, 1] * point_b[1] + r[0, 2] * point_b[2]
@@ -74,7 +74,7 @@ def _point(x, r, point_b):
             x[5] + wx * dy - wy * dx)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def gear_features(x, r, point_b, yaw0, mirror, out):
     """GEAR_INPUTS of the gear whose extended contact point is point_b (body frame); mirror: the
     right main gear seen as a left one."""
@@ -86,7 +86,7 @@ def gear_features(x, r, point_b, yaw0, mirror, out):
     out[7], out[8], out[9] = s * x[10], x[11], s * x[12]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def arrest_features(x, r, pivot_b, throat_b, yaw0, x_wire, half_span_m, weight_setting_kg, out):
     """ARREST_INPUTS for the hook pivot pivot_b and throat throat_b (body frame), the wire ahead at
     x_wire [m] (nan: none) between sheaves half_span_m either side of the centreline."""

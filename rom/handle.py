@@ -27,6 +27,6 @@ class Handle(structref.StructRefProxy):
 structref.define_proxy(Handle, HandleType, ["model", "state"])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def new_handle(model, state):
     return Handle(model, state)

@@ -9,10 +9,10 @@ Frame and state layout: rom/features.py.
 
 A POD-ECSW artifact (`ground_rom_from_pod_artifact`) puts the reduced wire (rom/pod/arresting_gear.py)
 in the lumped arresting gear's place, behind one seam (arresting_gear_engage, arresting_gear_step);
-its nets are nets of no size and it has no hook stress (nan).
+its arrest net is a net of no size and it has no hook stress (nan).
 
 The gears are the full-order gears stepped on their own (rom/lumped/landing_gear.py; the
-artifact's gear nets with neural_gears). The arrest's loads are physics too: the lumped arresting
+artifact's gear nets, NeuralLandingGears, with neural_gears), behind the seam landing_gears_frame. The arrest's loads are physics too: the lumped arresting
 gear (rom/lumped/arresting_gear.py) pulls on the throat of the lumped hook (rom/lumped/hook.py),
 which swings about its pivot under that pull, its hold-down damper and the deck, and passes the
 loads to the airframe. The wire is caught where the throat of the hook at its deployed angle
@@ -71,36 +71,44 @@ DIAGNOSTICS = (*(f"{g}_{d}" for g in GEARS for d in GEAR_DIAGNOSTICS), *ARREST_D
 DIAG = {n: i for i, n in enumerate(DIAGNOSTICS)}
 
 
-class GroundRom(NamedTuple):
-    """Frozen: the nets (ROMS order; nets of no size in a POD-ECSW set), geometry [m, body frame],
-    wires [m] and envelopes."""
+class NeuralLandingGears(NamedTuple):
+    """Frozen: the gears as the artifact's nets (for comparison with the lumped gears)."""
     nose: NeuralNet
-    main: NeuralNet
+    main: NeuralNet             # the left main; the right one is it mirrored
+    points_b: np.ndarray        # (3, 3) GEARS' extended tire contact points [m, body frame]
+    lo: np.ndarray              # (2, n_gear_in): nose, main envelopes
+    hi: np.ndarray
+
+
+class NeuralGearState(NamedTuple):
+    """Mutable, preallocated: the gear nets' work."""
+    scratch: tuple              # NeuralScratch per GEARS
+    x: np.ndarray               # (n_gear_in,) a gear's features
+    y: np.ndarray               # (n_gear_out,) its outputs
+
+
+class GroundRom(NamedTuple):
+    """Frozen: the arrest net (of no size in a POD-ECSW set), geometry [m, body frame], wires [m],
+    its envelope, and the lumped components (the gears: lumped, or the nets)."""
     arrest: NeuralNet
-    gear_points_b: np.ndarray   # (3, 3) GEARS' extended tire contact points
     pivot_b: np.ndarray         # (3,)
     throat_b: np.ndarray        # (3,) the throat with the hook at its deployed angle
     wires_x_m: np.ndarray       # (n,)
     sheave_half_span_m: float
-    gear_lo: np.ndarray         # (2, n_gear_in): nose, main envelopes
-    gear_hi: np.ndarray
     arrest_lo: np.ndarray       # (n_arrest_in,)
     arrest_hi: np.ndarray
     past_wire_floor_m: float    # farthest ahead of the wire seen in training (past_wire_m < 0)
     arresting_gear: LumpedArrestingGear | PodArrestingGear
     hook: LumpedHook
-    landing_gears: LumpedLandingGears
-    neural_gears: bool          # the gear nets instead of the lumped gears
+    landing_gears: LumpedLandingGears | NeuralLandingGears
     has_nets: bool              # a neural set's nets (False: a POD-ECSW set, no hook stress: nan)
 
 
 class GroundState(NamedTuple):
     """Mutable, preallocated."""
-    scratch: tuple              # NeuralScratch per COMPONENTS
-    x_gear: np.ndarray          # (n_gear_in,)
-    x_arrest: np.ndarray
-    y_gear: np.ndarray          # (n_gear_out,)
-    y_arrest: np.ndarray
+    scratch: NeuralScratch      # the arrest net's
+    x_arrest: np.ndarray        # (n_arrest_in,)
+    y_arrest: np.ndarray        # (n_arrest_out,)
     wrench: np.ndarray          # (6,) on the airframe: force [N], moment about the CG [N m], frame
     component_wrench: np.ndarray  # (4, 6) per COMPONENTS, frame
     diag: np.ndarray            # DIAGNOSTICS
@@ -111,7 +119,7 @@ class GroundState(NamedTuple):
     hook_force: np.ndarray      # (3,) N, the cables' pull on the throat, frame
     hook: LumpedHookState
     gear: LumpedArrestState | PodArrestState
-    gears: LumpedGearState
+    gears: LumpedGearState | NeuralGearState
     yaw0: np.ndarray            # (1,) rad, the handover heading
     weight_setting_kg: np.ndarray  # (1,)
     outside: np.ndarray         # (4,) int: out-of-envelope frames per component
@@ -146,13 +154,13 @@ def ground_rom_from_artifact(art: Artifact, setup, neural_gears: bool = False) -
         raise ArtifactError(f"{art.path}: meta 'geometry' missing or malformed ({exc})") from None
     nets = {rom: net_from_arrays(art.components[rom]) for rom in ROMS}
     env = {rom: _envelope(art.components[rom]) for rom in ROMS}
-    return GroundRom(nets["nose"], nets["main"], nets["arrest"],
-                     np.array([geo.gear_points_b[g] for g in GEARS], float), np.array(geo.pivot_b, float),
+    gears = (NeuralLandingGears(nets["nose"], nets["main"], np.array([geo.gear_points_b[g] for g in GEARS], float),
+                                np.array([env["nose"][0], env["main"][0]]), np.array([env["nose"][1], env["main"][1]]))
+             if neural_gears else _landing_gears(setup))
+    return GroundRom(nets["arrest"], np.array(geo.pivot_b, float),
                      np.array(geo.throat_b, float), np.array(geo.wires_x_m, float), geo.sheave_half_span_m,
-                     np.array([env["nose"][0], env["main"][0]]), np.array([env["nose"][1], env["main"][1]]),
                      env["arrest"][0], env["arrest"][1], float(art.components["arrest"]["x_min"][PAST_WIRE]),
-                     _arresting_gear(setup), _hook(setup), _landing_gears(setup),
-                     bool(neural_gears), True)
+                     _arresting_gear(setup), _hook(setup), gears, True)
 
 
 _BUILT: dict[tuple, object] = {}  # (builder, its configuration) -> a lumped component
@@ -184,11 +192,14 @@ def _arresting_gear(setup) -> LumpedArrestingGear:
 
 def for_case(model: GroundRom, setup, yaw0_rad: float) -> GroundRom:
     """model for one case: the lumped arresting gear and gears of its setup (its engine setting),
-    the tires rolling along the heading yaw0_rad [rad] (the full-order tires' fixed roll axis)."""
-    gears = _landing_gears(setup)
-    par = gears.tires.par.copy()
-    par[:, TIRE_ROLL:TIRE_ROLL + 3] = math.cos(yaw0_rad), math.sin(yaw0_rad), 0.0
-    gears = gears._replace(tires=gears.tires._replace(par=par))
+    the tires rolling along the heading yaw0_rad [rad] (the full-order tires' fixed roll axis); gear
+    nets stay."""
+    gears = model.landing_gears
+    if isinstance(gears, LumpedLandingGears):
+        gears = _landing_gears(setup)
+        par = gears.tires.par.copy()
+        par[:, TIRE_ROLL:TIRE_ROLL + 3] = math.cos(yaw0_rad), math.sin(yaw0_rad), 0.0
+        gears = gears._replace(tires=gears.tires._replace(par=par))
     gear = (pod_for_setup(model.arresting_gear, setup) if isinstance(model.arresting_gear, PodArrestingGear)
             else _arresting_gear(setup))
     return model._replace(arresting_gear=gear, landing_gears=gears, hook=_hook(setup))
@@ -197,7 +208,7 @@ def for_case(model: GroundRom, setup, yaw0_rad: float) -> GroundRom:
 def ground_rom_from_pod_artifact(art: Artifact, setup) -> GroundRom:
     """The runtime model of a POD-ECSW artifact (ArtifactError when it does not fit the setup): the
     reduced wire as the arresting gear, with the lumped hook and landing gears of the full-order
-    setup; no nets (nets of no size, run for nothing), so no hook stress."""
+    setup; no nets (an arrest net of no size, run for nothing), so no hook stress."""
     arrays = art.components.get("arresting_gear")
     if arrays is None:
         raise ArtifactError(f"{art.path}: no 'arresting_gear' component (a POD-ECSW set reduces the arresting gear)")
@@ -209,13 +220,11 @@ def ground_rom_from_pod_artifact(art: Artifact, setup) -> GroundRom:
         gear = pod_arresting_gear_from_arrays(arrays, setup, ENVELOPE_MARGIN)
     except (KeyError, TypeError, ValueError) as exc:
         raise ArtifactError(f"{art.path}: {exc}") from None
-    nets = {rom: empty_net(len(INPUTS[rom]), len(OUTPUTS[rom])) for rom in ROMS}
-    n_gear, n_arrest = len(GEAR_INPUTS), len(ARREST_INPUTS)
-    return GroundRom(nets["nose"], nets["main"], nets["arrest"], np.array([geo.gear_points_b[g] for g in GEARS], float),
-                     np.array(geo.pivot_b, float), np.array(geo.throat_b, float), np.array(geo.wires_x_m, float),
-                     geo.sheave_half_span_m, np.full((2, n_gear), -np.inf), np.full((2, n_gear), np.inf),
+    n_arrest = len(ARREST_INPUTS)
+    return GroundRom(empty_net(n_arrest, len(OUTPUTS["arrest"])), np.array(geo.pivot_b, float),
+                     np.array(geo.throat_b, float), np.array(geo.wires_x_m, float), geo.sheave_half_span_m,
                      np.full(n_arrest, -np.inf), np.full(n_arrest, np.inf), -np.inf, gear, _hook(setup),
-                     _landing_gears(setup), False, False)
+                     _landing_gears(setup), False)
 
 
 def ground_rom_of(art: Artifact, setup, neural_gears: bool = False) -> GroundRom:
@@ -234,19 +243,20 @@ def load_ground_rom(path, setup, neural_gears: bool = False) -> tuple[GroundRom,
 
 
 def new_ground_state(model: GroundRom, yaw0_rad: float, weight_setting_kg: float) -> GroundState:
-    nets = (model.nose, model.main, model.main, model.arrest)
     gear = (new_pod_state(model.arresting_gear) if isinstance(model.arresting_gear, PodArrestingGear)
             else new_lumped_state(model.arresting_gear))
-    return GroundState(tuple(new_scratch(n) for n in nets), np.zeros(len(GEAR_INPUTS)), np.zeros(len(ARREST_INPUTS)),
-                       np.zeros(N_GEAR_OUT), np.zeros(N_ARREST_OUT), np.zeros(6), np.zeros((4, 6)),
-                       np.zeros(len(DIAGNOSTICS)), np.full(1, -2, np.int64), np.full(1, -1, np.int64),
+    lg = model.landing_gears
+    gears = (NeuralGearState(tuple(new_scratch(n) for n in (lg.nose, lg.main, lg.main)), np.zeros(len(GEAR_INPUTS)),
+                             np.zeros(N_GEAR_OUT)) if isinstance(lg, NeuralLandingGears) else new_gear_state())
+    return GroundState(new_scratch(model.arrest), np.zeros(len(ARREST_INPUTS)), np.zeros(N_ARREST_OUT), np.zeros(6),
+                       np.zeros((4, 6)), np.zeros(len(DIAGNOSTICS)), np.full(1, -2, np.int64), np.full(1, -1, np.int64),
                        np.zeros(1, np.int64), np.zeros(6), np.zeros(3), new_hook_state(model.hook), gear,
-                       new_gear_state(), np.array([yaw0_rad]),
+                       gears, np.array([yaw0_rad]),
                        np.array([weight_setting_kg]), np.zeros(4, np.int64), np.full(4, np.nan),
                        np.full(4, -1, np.int64))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _check_envelope(outside, first_t, first_feature, c, t, x, lo, hi):
     """GroundState's envelope counters for component c (its arrays alone: a NamedTuple of arrays
     passed to a compiled call costs a reference count per array)."""
@@ -259,7 +269,7 @@ def _check_envelope(outside, first_t, first_feature, c, t, x, lo, hi):
             return
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _to_frame(r, y, sign, out):
     """Body-frame wrench y[:6] (mirrored by sign) -> frame."""
     for i in range(3):
@@ -280,17 +290,35 @@ def _wire_ahead(throat_b, wires, x, r, start):
 
 
 @njit(cache=True, inline="always")
-def _gear_frame(net, model, st, g, e, t, x, r):
-    """Gear g (GEARS order) with its net and envelope e (0 nose, 1 main)."""
-    mirror = g == 2
-    gear_features(x, r, model.gear_points_b[g], st.yaw0[0], mirror, st.x_gear)
-    _check_envelope(st.outside, st.first_outside_t, st.first_outside_feature, g, t, st.x_gear, model.gear_lo[e],
-                    model.gear_hi[e])
-    net_step(net, st.scratch[g], st.x_gear, st.y_gear)
-    sign = MIRROR_OUTPUTS if mirror else NO_MIRROR
-    _to_frame(r, st.y_gear, sign, st.component_wrench[g])
-    for k in range(N_GEAR_OUT - 6):
-        st.diag[g * (N_GEAR_OUT - 6) + k] = st.y_gear[6 + k] * sign[6 + k]
+def _lumped_gears_frame(gears_m, g, t, x, r, yaw0, outside, first_t, first_feature, cw, d):
+    """The lumped gears over the coming frame: their wrenches (frame) into cw (st.component_wrench)
+    and loads into d (st.diag); they count no envelope frames (the full-order laws)."""
+    lumped_gears_step(gears_m, g, x, r, FRAME_S)
+    n = N_GEAR_OUT - 6
+    gw, gl = g.wrench, g.load
+    for k in range(3):
+        for i in range(6):
+            cw[k, i] = gw[k, i]
+        for i in range(n):
+            d[k * n + i] = gl[k, i]
+
+
+@njit(cache=True, inline="always")
+def _neural_gears_frame(gears_m, gears_s, t, x, r, yaw0, outside, first_t, first_feature, cw, d):
+    """The gear nets over the coming frame (each at its contact point, the right main the left one
+    mirrored): their wrenches (frame) into cw (st.component_wrench), loads into d (st.diag), and
+    their envelope counters (st.outside, st.first_outside_t, st.first_outside_feature)."""
+    nose, main, points_b, lo, hi = gears_m.nose, gears_m.main, gears_m.points_b, gears_m.lo, gears_m.hi
+    scratch, xg, yg = gears_s.scratch, gears_s.x, gears_s.y
+    for g in range(3):
+        mirror, e = g == 2, min(g, 1)
+        gear_features(x, r, points_b[g], yaw0, mirror, xg)
+        _check_envelope(outside, first_t, first_feature, g, t, xg, lo[e], hi[e])
+        net_step(nose if g == 0 else main, scratch[g], xg, yg)
+        sign = MIRROR_OUTPUTS if mirror else NO_MIRROR
+        _to_frame(r, yg, sign, cw[g])
+        for k in range(N_GEAR_OUT - 6):
+            d[g * (N_GEAR_OUT - 6) + k] = yg[6 + k] * sign[6 + k]
 
 
 def _is(typ, cls) -> bool:
@@ -325,7 +353,7 @@ def arresting_gear_line_width(gear_m) -> int:
     return line_width(gear_m) if isinstance(gear_m, LumpedArrestingGear) else 1
 
 
-@overload(arresting_gear_engage, jit_options={"cache": True})
+@overload(arresting_gear_engage, jit_options={"cache": True, "error_model": "numpy"})
 def _engage_impl(gear_m, gear_s, wire_x_m, throat):
     if _is(gear_m, LumpedArrestingGear):
         return lambda gear_m, gear_s, wire_x_m, throat: lumped_engage(gear_m, gear_s, wire_x_m, throat)
@@ -334,7 +362,7 @@ def _engage_impl(gear_m, gear_s, wire_x_m, throat):
     return None
 
 
-@overload(arresting_gear_line, jit_options={"cache": True})
+@overload(arresting_gear_line, jit_options={"cache": True, "error_model": "numpy"})
 def _line_impl(gear_m, gear_s, out):
     if _is(gear_m, LumpedArrestingGear):
         return lambda gear_m, gear_s, out: lumped_line(gear_s, out)
@@ -344,7 +372,7 @@ def _line_impl(gear_m, gear_s, out):
     return no_line
 
 
-@overload(arresting_gear_step, jit_options={"cache": True})
+@overload(arresting_gear_step, jit_options={"cache": True, "error_model": "numpy"})
 def _step_impl(gear_m, gear_s, throat, throat_vel, dt, force_out):
     if _is(gear_m, LumpedArrestingGear):
         return lambda gear_m, gear_s, throat, throat_vel, dt, force_out: lumped_arrest_step(
@@ -352,6 +380,30 @@ def _step_impl(gear_m, gear_s, throat, throat_vel, dt, force_out):
     if _is(gear_m, PodArrestingGear):
         return lambda gear_m, gear_s, throat, throat_vel, dt, force_out: pod_arrest_step(
             gear_m, gear_s, throat, throat_vel, dt, force_out)
+    return None
+
+
+# The landing-gears seam: the frame steps whichever gears the model holds (the lumped gears or the
+# gear nets), chosen at compile time by their type, so that the lumped frame carries no code of the
+# nets' (with a run-time flag, its untaken branch cost the ROM trap 0.6 us a frame, measured). Not
+# inlined: numba 0.68 inlining it (inline="always") into the frame computed wrong gear loads.
+
+
+def landing_gears_frame(gears_m, gears_s, t, x, r, yaw0, outside, first_t, first_feature, cw, d):
+    """The landing-gears seam, compiled only: the gears (lumped or nets, whichever the model holds)
+    over the frame at time t [s] for the airframe state x with attitude r: wrenches (frame) into cw,
+    loads into d, the nets' envelope counters into outside, first_t, first_feature."""
+    raise TypeError("landing_gears_frame is compiled only")
+
+
+@overload(landing_gears_frame, jit_options={"cache": True, "error_model": "numpy"})
+def _gears_impl(gears_m, gears_s, t, x, r, yaw0, outside, first_t, first_feature, cw, d):
+    if _is(gears_m, LumpedLandingGears):
+        return lambda gears_m, gears_s, t, x, r, yaw0, outside, first_t, first_feature, cw, d: _lumped_gears_frame(
+            gears_m, gears_s, t, x, r, yaw0, outside, first_t, first_feature, cw, d)
+    if _is(gears_m, NeuralLandingGears):
+        return lambda gears_m, gears_s, t, x, r, yaw0, outside, first_t, first_feature, cw, d: _neural_gears_frame(
+            gears_m, gears_s, t, x, r, yaw0, outside, first_t, first_feature, cw, d)
     return None
 
 
@@ -391,57 +443,43 @@ def _arrest_frame(hook_m, hook_s, gear_m, gear_s, x, r, f, cw, d):
     d[base + POINT_HEIGHT] = -hook_s.point[2]
 
 
-@njit(cache=True, inline="always")
-def _lumped_gears_frame(gears_m, g, x, r, cw, d):
-    """The lumped gears over the coming frame: their wrenches (frame) into cw (st.component_wrench)
-    and loads into d (st.diag)."""
-    lumped_gears_step(gears_m, g, x, r, FRAME_S)
-    n = N_GEAR_OUT - 6
-    gw, gl = g.wrench, g.load
-    for k in range(3):
-        for i in range(6):
-            cw[k, i] = gw[k, i]
-        for i in range(n):
-            d[k * n + i] = gl[k, i]
-
-
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ground_frame(model, st, t, x, r):
     """One frame of every ground ROM at scenario time t [s] for the airframe state x (13, rom/features)
     with attitude matrix r (body -> frame): st.wrench, st.component_wrench and st.diag."""
-    # Each component's model and state taken out once, and the lumped path's helpers given what they
-    # use, not the whole model or state: taking a NamedTuple out of another, or passing one on, counts
-    # a reference per array in it each time (a fifth of the frame when the helpers took the model and
-    # state). The neural gears' _gear_frame, for comparison only, still takes them.
+    # Every field of the model and the state is taken out here, in the entry block, and the helpers
+    # are given what they use: a field of a NamedTuple read in a branch or a loop, or a NamedTuple
+    # passed on, costs a reference count per array in it (the wire's three counters read in their
+    # branches cost 1.4 us a frame, measured). The real-time path is compiled with numpy's error
+    # model: Python's raises ZeroDivisionError from every division, and those exits keep numba from
+    # pruning the reference counts (the ROM trap 27 % faster without; a division by zero gives inf
+    # or nan, which ends the trap diverged).
     hook_m, hook_s, gear_m, gear_s, wires = model.hook, st.hook, model.arresting_gear, st.gear, model.wires_x_m
     gears_m, gears_s, throat, cw, d = model.landing_gears, st.gears, st.throat, st.component_wrench, st.diag
-    throat[0], throat[1], throat[2], throat[3], throat[4], throat[5] = _point(x, r, model.throat_b)
-    if st.wire[0] == -2:
-        st.wire[0] = _wire_ahead(model.throat_b, wires, x, r, 0)
-        st.next_wire[0] = 0
-        while st.next_wire[0] < wires.shape[0] and wires[st.next_wire[0]] < throat[0]:
-            st.next_wire[0] += 1
-    elif st.engaged[0] == 0 and st.wire[0] >= 0:
-        st.wire[0] = _wire_ahead(model.throat_b, wires, x, r, st.wire[0])
+    throat_b, wire, next_wire, engaged = model.throat_b, st.wire, st.next_wire, st.engaged
+    xa, ya, scratch, arrest = st.x_arrest, st.y_arrest, st.scratch, model.arrest
+    outside, first_t, first_feature = st.outside, st.first_outside_t, st.first_outside_feature
+    yaw0, has_nets, w, pull = st.yaw0[0], model.has_nets, st.wrench, st.hook_force
+    arrest_lo, arrest_hi, past_wire_floor_m = model.arrest_lo, model.arrest_hi, model.past_wire_floor_m
+    pivot_b, half_span_m, setting_kg = model.pivot_b, model.sheave_half_span_m, st.weight_setting_kg[0]
+    throat[0], throat[1], throat[2], throat[3], throat[4], throat[5] = _point(x, r, throat_b)
+    if wire[0] == -2:
+        wire[0] = _wire_ahead(throat_b, wires, x, r, 0)
+        next_wire[0] = 0
+        while next_wire[0] < wires.shape[0] and wires[next_wire[0]] < throat[0]:
+            next_wire[0] += 1
+    elif engaged[0] == 0 and wire[0] >= 0:
+        wire[0] = _wire_ahead(throat_b, wires, x, r, wire[0])
     hook_throat(hook_m, hook_s, x, r)
-    _catch(wires, throat, st.engaged, st.next_wire, st.wire, gear_m, gear_s, hook_s)
-    if model.neural_gears:
-        _gear_frame(model.nose, model, st, 0, 0, t, x, r)
-        _gear_frame(model.main, model, st, 1, 1, t, x, r)
-        _gear_frame(model.main, model, st, 2, 1, t, x, r)
-    else:
-        _lumped_gears_frame(gears_m, gears_s, x, r, cw, d)
-    x_wire = wires[st.wire[0]] if st.wire[0] >= 0 else np.nan
-    xa, ya = st.x_arrest, st.y_arrest
-    arrest_features(x, r, model.pivot_b, model.throat_b, st.yaw0[0], x_wire, model.sheave_half_span_m,
-                    st.weight_setting_kg[0], xa)
-    xa[PAST_WIRE] = max(xa[PAST_WIRE], model.past_wire_floor_m)
-    _check_envelope(st.outside, st.first_outside_t, st.first_outside_feature, 3, t, xa, model.arrest_lo,
-                    model.arrest_hi)
-    net_step(model.arrest, st.scratch[3], xa, ya)
-    d[3 * (N_GEAR_OUT - 6) + NET_HOOK_STRESS] = ya[6 + NET_HOOK_STRESS] if model.has_nets else np.nan
-    _arrest_frame(hook_m, hook_s, gear_m, gear_s, x, r, st.hook_force, cw, d)
-    w = st.wrench
+    _catch(wires, throat, engaged, next_wire, wire, gear_m, gear_s, hook_s)
+    landing_gears_frame(gears_m, gears_s, t, x, r, yaw0, outside, first_t, first_feature, cw, d)
+    x_wire = wires[wire[0]] if wire[0] >= 0 else np.nan
+    arrest_features(x, r, pivot_b, throat_b, yaw0, x_wire, half_span_m, setting_kg, xa)
+    xa[PAST_WIRE] = max(xa[PAST_WIRE], past_wire_floor_m)
+    _check_envelope(outside, first_t, first_feature, 3, t, xa, arrest_lo, arrest_hi)
+    net_step(arrest, scratch, xa, ya)
+    d[3 * (N_GEAR_OUT - 6) + NET_HOOK_STRESS] = ya[6 + NET_HOOK_STRESS] if has_nets else np.nan
+    _arrest_frame(hook_m, hook_s, gear_m, gear_s, x, r, pull, cw, d)
     for i in range(6):
         w[i] = cw[0, i] + cw[1, i] + cw[2, i] + cw[3, i]
 
@@ -470,13 +508,13 @@ def envelope_report(st: GroundState, t_engage_s: float | None, frame_s: float) -
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def handle_frame(h, t, x, r):
     """ground_frame on a rom.handle Handle of (GroundRom, GroundState): the per-frame call from Python."""
     ground_frame(h.model, h.state, t, x, r)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def ground_frames(model, st, ts, xs, rs, wrenches):
     """ground_frame over recorded frames (ts (n,), xs (n, 13), rs (n, 3, 3)) -> wrenches (n, 6)."""
     for k in range(ts.shape[0]):

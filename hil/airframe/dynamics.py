@@ -45,7 +45,7 @@ def airframe_derivative(t, x, params, out):
     rigid_body_derivative(x, wrench, model.mass, model.inertia, model.inertia_inv, GRAVITY_MPS2, dcm, out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def airframe_rk4_step(t, x, dt, params, work):
     """One RK4 step of the airframe (inputs in params held), quaternion renormalised after it.
     work: tuple (k1, k2, k3, k4, xt) of arrays like x."""

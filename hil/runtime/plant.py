@@ -63,12 +63,12 @@ def airborne_truth(model, st, out):
         out[i] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _initial_truth(model, st, out):
     airborne_truth(model, st, out)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def airborne_step(model, st, cmd, out):
     """One airborne frame with the commands cmd, then its TRUTH into out (one compiled call: each
     call from Python pays for unpacking the model and the state). Returns False if it blew up."""
@@ -80,7 +80,7 @@ def airborne_step(model, st, cmd, out):
     return finite
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def trap_step(rom, ground, af, surfaces, wind, x, thrust, throttle, dt, k, sc, stop_speed, length_m, t0, r_ln, origin,
               ship_vel, diag_cols, out):
     """Trap frame k (time k dt after the threshold at t0): the ROMs at the state, then the airframe's
@@ -91,14 +91,14 @@ def trap_step(rom, ground, af, surfaces, wind, x, thrust, throttle, dt, k, sc, s
     ground_frame(rom, ground, t, sc.x13, sc.r)
     code = trap_outcome(t, sc.x13, ground.wrench, ground.engaged, sc.events, stop_speed, length_m)
     if code == CONTINUE:
-        thrust[0] = trap_advance(af, ground, surfaces, wind, x, thrust[0], throttle, dt, t, sc)
+        thrust[0] = trap_advance(af, ground.wrench, surfaces, wind, x, thrust[0], throttle, dt, t, sc)
     t_since = (k + 1) * dt
     trap_truth(af, ground, x, surfaces, wind, thrust[0], t0 + t_since, t_since, r_ln, origin, ship_vel, sc, diag_cols,
                out)
     return code
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def trap_step_handle(h, k, out):
     """trap_step on a rom.handle Handle: model (rom, af, surfaces, wind, throttle, dt, stop_speed,
     length_m, t0, r_ln, origin, ship_vel, diag_cols), state (ground, x, thrust, sc); one object to

@@ -53,7 +53,7 @@ def isa_pressure_pa(altitude_m):
     return P0_PA * (1.0 - LAPSE_K_PER_M * altitude_m / T0_K) ** BARO_EXP
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def imu_sample(sm, truth, rng, out):
     """IMU_CHANNELS from truth into out (13)."""
     w, x, y, z = truth[_Q], truth[_Q + 1], truth[_Q + 2], truth[_Q + 3]
@@ -78,7 +78,7 @@ def imu_sample(sm, truth, rng, out):
     out[11] = T0_K / LAPSE_K_PER_M * (1.0 - (out[9] * 100.0 / P0_PA) ** (1.0 / BARO_EXP))  # of the noisy pressure
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def gps_sample(sm, truth, rng, out):
     """GPS_CHANNELS from truth into out (8)."""
     lat0 = math.radians(sm.home[0])

@@ -64,8 +64,11 @@ DIVERGED_FORCE_N = 1.0e8       # the ground's force on the airframe, 100 times a
 OUTCOMES = ("stopped", "bolter", "time limit", "diverged")
 
 
-@njit(cache=True)
-def _log_row(out, t, x13, r, st):
+@njit(cache=True, error_model="numpy")
+def _log_row(out, t, x13, r, diag, component_wrench, wire, engaged):
+    """A log row (CHANNELS) at time t [s]: the airframe state x13 with attitude r and the ROMs'
+    frame (GroundState.diag, .component_wrench, .wire, .engaged; its arrays, not the state: a
+    NamedTuple passed to a compiled call counts a reference per array in it)."""
     out[_C_T] = t
     for i in range(6):
         out[_C_X + i] = x13[i]
@@ -77,12 +80,12 @@ def _log_row(out, t, x13, r, st):
         out[_C_QUAT + i] = x13[6 + i]
     for i in range(_DIAG_COLS.shape[0]):
         if _DIAG_COLS[i] >= 0:
-            out[_DIAG_COLS[i]] = st.diag[i]
+            out[_DIAG_COLS[i]] = diag[i]
     for c in range(4):
         for i in range(6):
-            out[_WRENCH_COLS[c] + i] = st.component_wrench[c, i]
-    out[_C_WIRE] = st.wire[0] + 1
-    out[_C_ENGAGED] = st.engaged[0]
+            out[_WRENCH_COLS[c] + i] = component_wrench[c, i]
+    out[_C_WIRE] = wire[0] + 1
+    out[_C_ENGAGED] = engaged[0]
 
 
 class TrapScratch(NamedTuple):
@@ -146,19 +149,19 @@ def trap_outcome(t, x13, wrench, engaged, ev, stop_speed, length_m):
 
 
 @njit(cache=True, inline="always")
-def trap_advance(af, st, surfaces, wind, x, thrust, throttle, dt, t, sc):
-    """One RK4 step of the airframe with the ground wrench of the last ROM frame; returns the
-    engine's new thrust [N]."""
+def trap_advance(af, wrench, surfaces, wind, x, thrust, throttle, dt, t, sc):
+    """One RK4 step of the airframe with the ground wrench (GroundState.wrench, frame) of the last
+    ROM frame; returns the engine's new thrust [N]."""
     thrust = spool(thrust, throttle, af.thrust_mil, af.spool_tau, dt)
     r, ext = sc.r, sc.ext
     for i in range(3):  # the ground wrench into the body frame
-        ext[i] = r[0, i] * st.wrench[0] + r[1, i] * st.wrench[1] + r[2, i] * st.wrench[2]
-        ext[3 + i] = r[0, i] * st.wrench[3] + r[1, i] * st.wrench[4] + r[2, i] * st.wrench[5]
+        ext[i] = r[0, i] * wrench[0] + r[1, i] * wrench[1] + r[2, i] * wrench[2]
+        ext[3 + i] = r[0, i] * wrench[3] + r[1, i] * wrench[4] + r[2, i] * wrench[5]
     airframe_rk4_step(t, x, dt, (af, surfaces, thrust, wind, ext, sc.dcm, sc.coef, sc.wrench), sc.work)
     return thrust
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stride, stop_speed, length_m, log, lines,
                sc):
     """The trap, compiled: per frame the ROMs' wrench at the airframe's state, then one RK4 step of
@@ -167,22 +170,26 @@ def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stri
     rows, outcome = 0, TIME_LIMIT
     sc.events[0] = np.nan
     k = 0
+    # The state's arrays taken out once (a NamedTuple's field read in the loop costs a reference count
+    # per array in it).
     x13, r, ev = sc.x13, sc.r, sc.events
+    diag, cw, wrench, engaged, wire = st.diag, st.component_wrench, st.wrench, st.engaged, st.wire
+    gear_m, gear_s = rom.arresting_gear, st.gear
     for k in range(n_max + 1):
         t = k * dt
         trap_inputs(x, x13, r)
         ground_frame(rom, st, t, x13, r)
-        code = trap_outcome(t, x13, st.wrench, st.engaged, ev, stop_speed, length_m)
+        code = trap_outcome(t, x13, wrench, engaged, ev, stop_speed, length_m)
         done = code != CONTINUE
         if done:
             outcome = code
         if k % stride == 0 or done or k == n_max:
-            _log_row(log[rows], t, sc.x13, sc.r, st)
-            arresting_gear_line(rom.arresting_gear, st.gear, lines[rows])
+            _log_row(log[rows], t, x13, r, diag, cw, wire, engaged)
+            arresting_gear_line(gear_m, gear_s, lines[rows])
             rows += 1
         if done or k == n_max:
             break
-        thrust = trap_advance(af, st, surfaces, wind, x, thrust, throttle, dt, t, sc)
+        thrust = trap_advance(af, wrench, surfaces, wind, x, thrust, throttle, dt, t, sc)
     sc.events[4], sc.events[5] = outcome, k + 1
     return rows
 

@@ -160,7 +160,7 @@ def _to_sheave(m, st, s, throat):
     return throat[0] - st.wire_x[0], throat[1] - (2 * s - 1) * m.half_span_m, throat[2] - m.sheave_z_m
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def lumped_engage(m, st, wire_x_m, throat):
     """The wire at wire_x_m [m] caught with the throat at throat (3,) [m]: from here each side pays
     out its length beyond this one."""
@@ -360,7 +360,7 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
             force_out[i] += st.tension[s] * w[s, 2 + i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def lumped_arrest_run(m, st, wire_x_m, throat, dts, forces, payout):
     """lumped_arrest_step over a recorded throat path, the wire at wire_x_m [m] caught where the
     throat crosses it: throat (n, 6) position [m] and velocity [m/s], dts (n,) [s] the step ending

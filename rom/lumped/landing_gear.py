@@ -106,7 +106,7 @@ def new_gear_state() -> LumpedGearState:
                            np.zeros((2 * _FULL_BAND + 2, 4)))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _start(m, st, x, r):
     """The axles where the extended struts hold them, moving with the airframe; wheels not spinning."""
     wx = r[0, 0] * x[10] + r[0, 1] * x[11] + r[0, 2] * x[12]
@@ -209,7 +209,7 @@ def lumped_gears_step(m, st, x, r, dt):
             st.spin[g] += dq[3]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def lumped_gears_run(m, st, xs, rs, dt, wrenches, loads):
     """lumped_gears_step over a recorded airframe path: xs (n, 13), rs (n, 3, 3), frames of dt [s]
     -> wrenches (n, 3, 6), loads (n, 3, len(LOADS))."""
