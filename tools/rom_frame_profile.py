@@ -30,19 +30,19 @@ from rom.neural.runtime import NeuralNet, net_step, new_scratch
 from rom.runtime import FRAME_S, ground_frame, new_ground_state
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _frame(m, st, ts, xs, rs, net, scratch):
     for k in range(ts.shape[0]):
         ground_frame(m, st, ts[k], xs[k], rs[k])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _gears(m, st, ts, xs, rs, net, scratch):
     for k in range(ts.shape[0]):
         lumped_gears_step(m.landing_gears, st.gears, xs[k], rs[k], FRAME_S)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _gear_kernels(m, st, ts, xs, rs, net, scratch):
     """The gears' kernel calls of a frame (4 substeps x 3 gears) on fixed inputs."""
     g = st.gears
@@ -59,21 +59,21 @@ def _gear_kernels(m, st, ts, xs, rs, net, scratch):
                 tire_force(tires, j, plane, tp, tv, to, g.diag[1])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _arrest_net(m, st, ts, xs, rs, net, scratch):
     for k in range(ts.shape[0]):
         arrest_features(xs[k], rs[k], m.pivot_b, m.throat_b, 0.0, 10.0, m.sheave_half_span_m, 2.0e4, st.x_arrest)
         net_step(net, scratch, st.x_arrest, st.y_arrest)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _hook(m, st, ts, xs, rs, net, scratch):
     for k in range(ts.shape[0]):
         hook_throat(m.hook, st.hook, xs[k], rs[k])
         lumped_hook_step(m.hook, st.hook, xs[k], rs[k], st.hook_force, FRAME_S)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _arresting_gear(m, st, ts, xs, rs, net, scratch):
     """Engaged at the first state's throat, pulled along the recorded path."""
     for k in range(ts.shape[0]):

@@ -155,9 +155,9 @@ def lumped_line(st, out):
 
 
 @njit(cache=True, inline="always")
-def _to_sheave(m, st, s, throat):
-    """Throat minus side s's deck sheave (frame) [m]."""
-    return throat[0] - st.wire_x[0], throat[1] - (2 * s - 1) * m.half_span_m, throat[2] - m.sheave_z_m
+def _to_sheave(wire_x_m, half_span_m, sheave_z_m, s, throat):
+    """Throat minus side s's deck sheave (frame) [m], the wire at wire_x_m [m]."""
+    return throat[0] - wire_x_m, throat[1] - (2 * s - 1) * half_span_m, throat[2] - sheave_z_m
 
 
 @njit(cache=True, error_model="numpy")
@@ -166,7 +166,7 @@ def lumped_engage(m, st, wire_x_m, throat):
     out its length beyond this one."""
     st.wire_x[0] = wire_x_m
     for s in range(2):
-        d0, d1, d2 = _to_sheave(m, st, s, throat)
+        d0, d1, d2 = _to_sheave(wire_x_m, m.half_span_m, m.sheave_z_m, s, throat)
         st.rest[s] = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
     st.modes[:] = 0.0  # the pendant straight and at rest: the throat's velocity comes as a change at the first step
     st.mode_rates[:] = 0.0
@@ -174,28 +174,28 @@ def lumped_engage(m, st, wire_x_m, throat):
 
 
 @njit(cache=True, inline="always")
-def _damper(m, k, e, rate):
-    """Force [N] of damper k (0 sheave, 1 anchor) at elongation e [m] and its rate [m/s]."""
+def _damper(x, f, damping, return_ratio, stop_stiffness, k, e, rate):
+    """Force [N] of damper k (0 sheave, 1 anchor) at elongation e [m] and its rate [m/s]; x, f,
+    damping, return_ratio: LumpedArrestingGear.damper_x, damper_f, damper_c, damper_return."""
     if e <= 0.0:
         return 0.0
-    x, f = m.damper_x[k], m.damper_f[k]
-    if e >= x[3]:
-        fs = f[3] + (e - x[3]) * m.stop_stiffness
+    if e >= x[k, 3]:
+        fs = f[k, 3] + (e - x[k, 3]) * stop_stiffness
     else:
         i = 0
-        while e > x[i + 1]:
+        while e > x[k, i + 1]:
             i += 1
-        fs = f[i] + (f[i + 1] - f[i]) * (e - x[i]) / (x[i + 1] - x[i])
-    c = m.damper_c[k] * (m.damper_return[k] if rate < 0.0 else 1.0)
+        fs = f[k, i] + (f[k, i + 1] - f[k, i]) * (e - x[k, i]) / (x[k, i + 1] - x[k, i])
+    c = damping[k] * (return_ratio[k] if rate < 0.0 else 1.0)
     return max(0.0, fs + c * rate * abs(rate))
 
 
 @njit(cache=True, inline="always")
-def _engine(m, p, rate):
-    """The engine's force [N] on the crosshead at payout p [m] and its rate."""
+def _engine(xs, fs, cs, p, rate):
+    """The engine's force [N] on the crosshead at payout p [m] and its rate (xs, fs, cs:
+    LumpedArrestingGear.engine_p, engine_f, engine_c)."""
     if p <= 0.0:
         return 0.0
-    xs = m.engine_p
     n = xs.shape[0]
     if p >= xs[n - 1]:
         i, w = n - 2, 1.0
@@ -208,8 +208,8 @@ def _engine(m, p, rate):
             else:
                 hi = mid
         i, w = lo, (p - xs[lo]) / (xs[lo + 1] - xs[lo])
-    f = m.engine_f[i] + w * (m.engine_f[i + 1] - m.engine_f[i])
-    c = m.engine_c[i] + w * (m.engine_c[i + 1] - m.engine_c[i])
+    f = fs[i] + w * (fs[i + 1] - fs[i])
+    c = cs[i] + w * (cs[i + 1] - cs[i])
     return f + c * rate * abs(rate)
 
 
@@ -272,81 +272,88 @@ def pendant_shape(a, a_rates, chord, length_m, out):
 
 
 @njit(cache=True, inline="always")
-def _slide(st, capstan):
-    """The pendant through the throat: the sides' shares moved so that their stretches (their
-    tensions over the common stiffness, each falling by a metre per metre of rope taken in) keep
-    within the capstan ratio; slack both: no pull."""
-    w, u = st.work, st.u
+def _slide(w, u, rest, capstan):
+    """The pendant through the throat (w, u, rest: LumpedArrestState.work, .u, .rest): the sides'
+    shares moved so that their stretches (their tensions over the common stiffness, each falling by a
+    metre per metre of rope taken in) keep within the capstan ratio; slack both: no pull."""
     e0, e1 = w[0, 0] - u[0, 0], w[1, 0] - u[1, 0]
     if e0 + e1 <= 0.0:
         return
     d = capstan_move(e0, e1, capstan, 1.0, 1.0)
     w[0, 0] -= d
     w[1, 0] += d
-    st.rest[0] += d
-    st.rest[1] -= d
+    rest[0] += d
+    rest[1] -= d
 
 
 @njit(cache=True, inline="always")
 def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     """Advance by dt [s] with the throat at throat (3,) [m] moving at throat_vel (3,) [m/s];
     force_out (3,) = the cables' pull on the throat [N] (mean over the step; zero before engagement)."""
+    # Every array taken out once, before the loops: a NamedTuple's field read in a loop, or a
+    # NamedTuple passed on, counts a reference per array in it each time.
+    u, v, x, w, rest, tension, purchase = st.u, st.v, st.crosshead, st.work, st.rest, st.tension, st.purchase
+    modes, mode_rates, last_vel, wire_x_m = st.modes, st.mode_rates, st.throat_vel, st.wire_x[0]
+    mass, bar_k, bar_c, k1, c1 = m.mass, m.bar_k, m.bar_c, m.k1, m.c1
+    damper_x, damper_f, damper_c, damper_return, stop_k = m.damper_x, m.damper_f, m.damper_c, m.damper_return, \
+        m.stop_stiffness
+    engine_p, engine_f, engine_c, crosshead_kg = m.engine_p, m.engine_f, m.engine_c, m.crosshead_kg
     for i in range(3):
         force_out[i] = 0.0
     for s in range(2):
-        st.purchase[s] = 0.0
-    if math.isnan(st.wire_x[0]):
+        purchase[s] = 0.0
+    if math.isnan(wire_x_m):
         for s in range(2):
-            st.tension[s] = 0.0
+            tension[s] = 0.0
         return
-    w = st.work
     for s in range(2):
-        d0, d1, d2 = _to_sheave(m, st, s, throat)
+        d0, d1, d2 = _to_sheave(wire_x_m, m.half_span_m, m.sheave_z_m, s, throat)
         ln = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
         w[s, 5], w[s, 6], w[s, 7] = d0 / ln, d1 / ln, d2 / ln
         w[s, 8] = ln
         w[s, 9] = (d0 * throat_vel[0] + d1 * throat_vel[1] + d2 * throat_vel[2]) / ln
     for s in range(2):  # the modes at the step (their waves take 0.1 s to cross), under the last step's tensions
-        pendant_modes_kick(st.mode_rates[s], throat_vel, st.throat_vel)
-        pendant_modes_step(st.modes[s], st.mode_rates[s], w[s, 5:8], w[s, 8], w[s, 9], st.tension[s],
+        side_modes, side_rates, side_work = modes[s], mode_rates[s], w[s]
+        pendant_modes_kick(side_rates, throat_vel, last_vel)
+        pendant_modes_step(side_modes, side_rates, side_work[5:8], side_work[8], side_work[9], tension[s],
                            m.pendant_kg_m, dt)
-        pendant_shape(st.modes[s], st.mode_rates[s], w[s, 5:8], w[s, 8], w[s, 0:5])
-        w[s, 0] += w[s, 8] - st.rest[s]
+        pendant_shape(side_modes, side_rates, side_work[5:8], side_work[8], side_work[0:5])
+        w[s, 0] += w[s, 8] - rest[s]
         w[s, 1] += w[s, 9]
-        st.tension[s] = 0.0
+        tension[s] = 0.0
     for i in range(3):
-        st.throat_vel[i] = throat_vel[i]
+        last_vel[i] = throat_vel[i]
     capstan = capstan_ratio(m.throat_friction, w[0, 2] * w[1, 2] + w[0, 3] * w[1, 3] + w[0, 4] * w[1, 4])
     n = max(1, int(round(dt / m.substep_s)))
     h = dt / n
-    u, v, x = st.u, st.v, st.crosshead
     engine_mean = 0.0
-    last = m.mass.shape[0] - 1
+    last = mass.shape[0] - 1
     for _ in range(n):
-        _slide(st, capstan)
+        _slide(w, u, rest, capstan)
         pull = 0.0
         for s in range(2):
-            us, vs = u[s], v[s]
-            e1 = w[s, 0] - us[0]
-            t1 = max(0.0, m.k1 * e1 + m.c1 * (w[s, 1] - vs[0])) if e1 > 0.0 else 0.0
-            f_sheave = _damper(m, 0, us[0] - us[1], vs[0] - vs[1])
-            f_anchor = _damper(m, 1, us[last] - x[0], vs[last] - x[1])
+            e1 = w[s, 0] - u[s, 0]
+            t1 = max(0.0, k1 * e1 + c1 * (w[s, 1] - v[s, 0])) if e1 > 0.0 else 0.0
+            f_sheave = _damper(damper_x, damper_f, damper_c, damper_return, stop_k, 0, u[s, 0] - u[s, 1],
+                               v[s, 0] - v[s, 1])
+            f_anchor = _damper(damper_x, damper_f, damper_c, damper_return, stop_k, 1, u[s, last] - x[0],
+                               v[s, last] - x[1])
             # Velocities first (symplectic Euler): each node's net pull from its two neighbours.
-            vs[0] += h * (t1 - f_sheave) / m.mass[0]
+            v[s, 0] += h * (t1 - f_sheave) / mass[0]
             ahead = f_sheave
             for j in range(1, last):
-                e = us[j] - us[j + 1]
-                tb = max(0.0, m.bar_k[j - 1] * e + m.bar_c[j - 1] * (vs[j] - vs[j + 1])) if e > 0.0 else 0.0
+                e = u[s, j] - u[s, j + 1]
+                tb = max(0.0, bar_k[j - 1] * e + bar_c[j - 1] * (v[s, j] - v[s, j + 1])) if e > 0.0 else 0.0
                 if j == 1:
-                    st.purchase[s] += tb / n
-                vs[j] += h * (ahead - tb) / m.mass[j]
+                    purchase[s] += tb / n
+                v[s, j] += h * (ahead - tb) / mass[j]
                 ahead = tb
-            vs[last] += h * (ahead - f_anchor) / m.mass[last]
+            v[s, last] += h * (ahead - f_anchor) / mass[last]
             pull += f_anchor
-            st.tension[s] += t1 / n
-        fe = _engine(m, x[0], x[1])
+            tension[s] += t1 / n
+        fe = _engine(engine_p, engine_f, engine_c, x[0], x[1])
         engine_mean += fe / n
-        x[1] += h * (pull - fe) / m.crosshead_kg
+        x[1] += h * (pull - fe) / crosshead_kg
         for s in range(2):
             for j in range(last + 1):
                 u[s, j] += h * v[s, j]
@@ -357,7 +364,7 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     st.engine_N[0] = engine_mean
     for s in range(2):  # along the rope's direction at the throat, held over the step
         for i in range(3):
-            force_out[i] += st.tension[s] * w[s, 2 + i]
+            force_out[i] += tension[s] * w[s, 2 + i]
 
 
 @njit(cache=True, error_model="numpy")

@@ -107,32 +107,33 @@ def new_gear_state() -> LumpedGearState:
 
 
 @njit(cache=True, error_model="numpy")
-def _start(m, st, x, r):
-    """The axles where the extended struts hold them, moving with the airframe; wheels not spinning."""
+def _start(axle_b, axle, spin, x, r):
+    """The axles (st.axle) where the extended struts hold them (axle_b: LumpedLandingGears.axle_b),
+    moving with the airframe; wheels not spinning (st.spin)."""
     wx = r[0, 0] * x[10] + r[0, 1] * x[11] + r[0, 2] * x[12]
     wy = r[1, 0] * x[10] + r[1, 1] * x[11] + r[1, 2] * x[12]
     wz = r[2, 0] * x[10] + r[2, 1] * x[11] + r[2, 2] * x[12]
     for g in range(N_GEAR):
-        a = m.axle_b[g]
+        a = axle_b[g]
         d0 = r[0, 0] * a[0] + r[0, 1] * a[1] + r[0, 2] * a[2]
         d1 = r[1, 0] * a[0] + r[1, 1] * a[1] + r[1, 2] * a[2]
         d2 = r[2, 0] * a[0] + r[2, 1] * a[1] + r[2, 2] * a[2]
-        st.axle[g, 0], st.axle[g, 1], st.axle[g, 2] = x[0] + d0, x[1] + d1, x[2] + d2
-        st.axle[g, 3] = x[3] + wy * d2 - wz * d1
-        st.axle[g, 4] = x[4] + wz * d0 - wx * d2
-        st.axle[g, 5] = x[5] + wx * d1 - wy * d0
-        st.spin[g] = 0.0
+        axle[g, 0], axle[g, 1], axle[g, 2] = x[0] + d0, x[1] + d1, x[2] + d2
+        axle[g, 3] = x[3] + wy * d2 - wz * d1
+        axle[g, 4] = x[4] + wz * d0 - wx * d2
+        axle[g, 5] = x[5] + wx * d1 - wy * d0
+        spin[g] = 0.0
 
 
 @njit(cache=True, inline="always")
-def _velocity_update(m, g, tires, plane, so, to, tire_diag, h, scratch):
-    """Gear g's change of axle velocity and tread speed over a substep h [s] into scratch[7]
-    (scratch: (8, 4), the system in band storage above it): explicit in the strut's and the tire's
-    normal force, linearly implicit in the tire's slip friction, (M + h dF/dq) dq = h F for q =
-    (axle velocity (3), tread speed). Explicit, the friction's slope (mu F_n / v_s: 180 kN s/m at a
-    600 kN nose load) over the wheel's 13 kg made the slip chatter at 0.25 ms substeps (on the
-    held-out landings' full-order airframe paths the nose tire's peak longitudinal force, a frame's
-    mean, was 1.7 to 14 times the full-order one)."""
+def _velocity_update(axle_kg, spin_kg, gravity_mps2, g, tires, plane, so, to, tire_diag, h, a, rhs):
+    """Gear g's change of axle velocity and tread speed over a substep h [s] into rhs (4,) (a: (7, 4),
+    the system in fullorder.linalg's band storage): explicit in the strut's and the tire's normal
+    force, linearly implicit in the tire's slip friction, (M + h dF/dq) dq = h F for q = (axle
+    velocity (3), tread speed). Explicit, the friction's slope (mu F_n / v_s: 180 kN s/m at a 600 kN
+    nose load) over the wheel's 13 kg made the slip chatter at 0.25 ms substeps (on the held-out
+    landings' full-order airframe paths the nose tire's peak longitudinal force, a frame's mean, was
+    1.7 to 14 times the full-order one)."""
     slope, u0, u1, u2, t0, t1, t2 = friction_slope(tires, g, plane, to, tire_diag)
     ha = h * slope
     u = (u0, u1, u2)
@@ -140,15 +141,14 @@ def _velocity_update(m, g, tires, plane, so, to, tire_diag, h, scratch):
     n = (plane[3], plane[4], plane[5])
     ut = u0 * t0 + u1 * t1 + u2 * t2
     b = _FULL_BAND
-    a, rhs = scratch[:2 * b + 1], scratch[2 * b + 1]
     for i in range(3):  # the slip w = P v - s t: dF/dq = -slope (B^T B - c c^T), B = [P, -t], c = (u, -u.t)
         for j in range(3):
             a[b + i - j, j] = ha * ((1.0 if i == j else 0.0) - n[i] * n[j] - u[i] * u[j])
-        a[b, i] += m.axle_kg[g]
+        a[b, i] += axle_kg
         a[b + i - 3, 3] = a[b + 3 - i, i] = ha * (u[i] * ut - t[i])
         rhs[i] = h * (so[6 + i] + to[i])
-    rhs[2] += h * m.axle_kg[g] * m.gravity_mps2
-    a[b, 3] = m.spin_kg[g] + ha * (1.0 - ut * ut)
+    rhs[2] += h * axle_kg * gravity_mps2
+    a[b, 3] = spin_kg + ha * (1.0 - ut * ut)
     rhs[3] = h * to[3]
     band_lu_solve(a, b, rhs)  # symmetric positive definite (the masses): no pivot collapses
 
@@ -157,22 +157,29 @@ def _velocity_update(m, g, tires, plane, so, to, tire_diag, h, scratch):
 def lumped_gears_step(m, st, x, r, dt):
     """Advance the gears by dt [s] under the airframe state x (13, rom/features layout) with
     attitude r (body -> frame): st.wrench and st.load are the means over the step."""
-    if np.isnan(st.axle[0, 0]):
-        _start(m, st, x, r)
-    sp, sv, so = st.work[0], st.work[1], st.work[2]
-    tp, tv, to, plane = st.work[3], st.work[4], st.work[5], st.work[6]
-    qn, w, q = st.rot[0], st.rot[1], st.rot[2]
-    struts, tires = m.struts, m.tires  # bound once: each binding counts a reference per array
+    # Every array taken out once, before the loops: a NamedTuple's field read in a loop, or a
+    # NamedTuple passed on, counts a reference per array in it each time.
+    axle, spin, wrench, load, work, rot, diag, solve = st.axle, st.spin, st.wrench, st.load, st.work, st.rot, \
+        st.diag, st.solve
+    struts, tires, axle_kg, spin_kg, gravity_mps2 = m.struts, m.tires, m.axle_kg, m.spin_kg, m.gravity_mps2
+    axle_b, substep_s = m.axle_b, m.substep_s
+    if np.isnan(axle[0, 0]):
+        _start(axle_b, axle, spin, x, r)
+    sp, sv, so = work[0], work[1], work[2]
+    tp, tv, to, plane = work[3], work[4], work[5], work[6]
+    qn, w, q = rot[0], rot[1], rot[2]
+    sd, td = diag[0], diag[1]
+    a, dq = solve[:2 * _FULL_BAND + 1], solve[2 * _FULL_BAND + 1]
     for i in range(3):
         for j in range(3):
             qn[i, j] = r[i, j]
     wx = r[0, 0] * x[10] + r[0, 1] * x[11] + r[0, 2] * x[12]  # angular velocity, frame
     wy = r[1, 0] * x[10] + r[1, 1] * x[11] + r[1, 2] * x[12]
     wz = r[2, 0] * x[10] + r[2, 1] * x[11] + r[2, 2] * x[12]
-    n = max(1, int(round(dt / m.substep_s)))
+    n = max(1, int(round(dt / substep_s)))
     h = dt / n
-    st.wrench[:] = 0.0
-    st.load[:] = 0.0
+    wrench[:] = 0.0
+    load[:] = 0.0
     for i in range(n):
         tau = i * h  # the airframe moved on from the frame start
         for c in range(3):
@@ -182,31 +189,28 @@ def lumped_gears_step(m, st, x, r, dt):
         sp[3], sp[4], sp[5] = wx * tau, wy * tau, wz * tau
         for g in range(N_GEAR):
             for c in range(3):
-                sp[6 + c] = st.axle[g, c]
-                sv[6 + c] = st.axle[g, 3 + c]
-                tp[c] = st.axle[g, c]
-                tv[c] = st.axle[g, 3 + c]
-            tv[3] = st.spin[g]
-            strut_force(struts, g, sp, sv, qn, w, q, so, st.diag[0])
-            tire_force(tires, g, plane, tp, tv, to, st.diag[1])
+                sp[6 + c] = axle[g, c]
+                sv[6 + c] = axle[g, 3 + c]
+                tp[c] = axle[g, c]
+                tv[c] = axle[g, 3 + c]
+            tv[3] = spin[g]
+            strut_force(struts, g, sp, sv, qn, w, q, so, sd)
+            tire_force(tires, g, plane, tp, tv, to, td)
             # The body's force and moment act about the strut top's body node, the CG.
             for c in range(6):
-                st.wrench[g, c] += so[c] / n
-            sd, td = st.diag[0], st.diag[1]
-            ld = st.load[g]
-            ld[0] += td[0] / n
-            ld[1] += td[1] / n
-            ld[2] += td[2] / n
-            ld[3] += sd[0] / n
-            ld[4] += sd[2] / n
-            ld[5] += sd[3] / n
-            ld[6] += sd[4] / n
-            _velocity_update(m, g, tires, plane, so, to, st.diag[1], h, st.solve)
-            dq = st.solve[2 * _FULL_BAND + 1]
+                wrench[g, c] += so[c] / n
+            load[g, 0] += td[0] / n
+            load[g, 1] += td[1] / n
+            load[g, 2] += td[2] / n
+            load[g, 3] += sd[0] / n
+            load[g, 4] += sd[2] / n
+            load[g, 5] += sd[3] / n
+            load[g, 6] += sd[4] / n
+            _velocity_update(axle_kg[g], spin_kg[g], gravity_mps2, g, tires, plane, so, to, td, h, a, dq)
             for c in range(3):
-                st.axle[g, 3 + c] += dq[c]
-                st.axle[g, c] += h * st.axle[g, 3 + c]
-            st.spin[g] += dq[3]
+                axle[g, 3 + c] += dq[c]
+                axle[g, c] += h * axle[g, 3 + c]
+            spin[g] += dq[3]
 
 
 @njit(cache=True, error_model="numpy")
