@@ -8,7 +8,7 @@ import pytest
 from numba.core.runtime import rtsys
 
 from rom.artifact import Artifact, ArtifactError
-from rom.features import INPUTS, OUTPUTS, ROMS, _point
+from rom.features import GEAR_DIAGNOSTICS, GEARS, INPUTS, OUTPUTS, ROMS, _point
 from rom.neural.runtime import net_from_arrays, net_rollout, new_scratch, tanh_arith
 from hil.config import load_config
 from hil.scenario.arrest import arrest_setup
@@ -128,6 +128,31 @@ def test_main_gears_mirror_each_other_in_a_symmetric_state(neural_gears):
     left, right = st.component_wrench[1], st.component_wrench[2]
     np.testing.assert_allclose(right, left * np.array([1, -1, 1, -1, 1, -1]), rtol=1e-12, atol=1e-9)
     assert st.diag[DIAG["main_left_tire_lat_N"]] == pytest.approx(-st.diag[DIAG["main_right_tire_lat_N"]])
+
+
+def test_the_frame_passes_the_lumped_gears_loads_through_unchanged():
+    """The ground frame's gears are the lumped gears stepped on their own (the landing-gears seam,
+    inlined into the frame: numba has computed wrong loads when inlining such a seam)."""
+    from rom.lumped.landing_gear import LOADS, lumped_gears_run, new_gear_state
+    rom = ground_rom_from_artifact(_artifact(), SETUP)
+    st = new_ground_state(rom, 0.0, 14000.0)
+    n = 300
+    x, r = _airframe(roll=0.03, depth=-2.6, vx=55.0)
+    xs = np.tile(x, (n, 1))
+    xs[:, 0] += np.arange(n) * 0.055
+    xs[:, 2] += np.arange(n) * 3e-3  # sinking onto the deck
+    rs, ts, out = np.tile(r, (n, 1, 1)), np.arange(n) * 1e-3, np.zeros((n, 6))
+    diag = np.zeros((n, len(DIAG)))
+    for k in range(n):
+        ground_frame(rom, st, ts[k], xs[k], rs[k])
+        diag[k] = st.diag
+    wrenches, loads = np.zeros((n, 3, 6)), np.zeros((n, 3, len(LOADS)))
+    lumped_gears_run(rom.landing_gears, new_gear_state(), xs, rs, 1e-3, wrenches, loads)
+    assert loads[:, :, 0].max() > 1e4  # the tires are loaded
+    n_diag = len(GEAR_DIAGNOSTICS)
+    for g, gear in enumerate(GEARS):
+        np.testing.assert_array_equal(diag[:, g * n_diag:(g + 1) * n_diag], loads[:, g, :n_diag], err_msg=gear)
+    np.testing.assert_array_equal(st.component_wrench[:3], wrenches[-1])
 
 
 def test_rigid_point_velocity_is_the_derivative_of_its_position():
