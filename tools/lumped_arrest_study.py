@@ -1,8 +1,9 @@
 """The lumped arresting gear (rom/lumped/arresting_gear.py) open loop on a dataset's landings: each
 landing's full-order throat path drives the lumped gear of the wire it caught; its hook load is
 compared with the full-order one (10 Hz low-passed peak, as loads reports quote it, and the RMS
-difference from engagement to stop over the full-order peak, as `tailhook validate` does), and its
-crosshead payout at the stop with the full-order crosshead's.
+difference from engagement to stop over the full-order peak, as `tailhook validate` does), its
+crosshead payout at the stop with the full-order crosshead's, and the impulse of the pull's lateral
+(frame y) part over the capture's first CAPTURE_S (what turns an off-centre aircraft).
 
     python tools/lumped_arrest_study.py DATA [--json]
 """
@@ -26,6 +27,8 @@ from hil.datagen.cases import landing_config  # noqa: E402
 from rom.dataset import DatasetError, load_manifest, read_run, run_file  # noqa: E402
 from rom.lumped.arresting_gear import lumped_arrest_run, lumped_arresting_gear, new_lumped_state  # noqa: E402
 
+CAPTURE_S = 0.2  # s from the engagement
+
 
 def study_case(cfg, run: dict) -> dict:
     arr, fom = run["arrays"], run["attrs"]["summary"]
@@ -34,7 +37,8 @@ def study_case(cfg, run: dict) -> dict:
     st = new_lumped_state(model)
     t = arr["t_s"]
     throat = np.ascontiguousarray(arr["interface/arresting_gear/throat"])
-    ref = np.linalg.norm(arr["interface/arresting_gear/throat_force"], axis=1)
+    ref_force = arr["interface/arresting_gear/throat_force"]
+    ref = np.linalg.norm(ref_force, axis=1)
     payout_ref = arr["diagnostics"][:, arr["diagnostics:columns"].index("payout_m")]
     forces, payout = np.zeros((t.size, 3)), np.zeros(t.size)
     dts = np.diff(t, prepend=t[0])
@@ -46,7 +50,7 @@ def study_case(cfg, run: dict) -> dict:
     dt = float(np.median(np.diff(t)))
     t0 = fom["t_engage_s"]
     t1 = fom["t_stop_s"] if fom["t_stop_s"] is not None else t[-1]
-    after, window = t >= t0, (t >= t0) & (t <= t1)
+    after, window, capture = t >= t0, (t >= t0) & (t <= t1), (t >= t0) & (t <= t0 + CAPTURE_S)
     peak_ref = lowpass(ref, dt, ACCEL_CUTOFF_HZ)[after].max()
     peak = lowpass(hook, dt, ACCEL_CUTOFF_HZ)[after].max()
     return {"wire": fom["wire"],
@@ -54,6 +58,8 @@ def study_case(cfg, run: dict) -> dict:
             "peak_hook_load_10hz_err": float(peak / peak_ref - 1.0),
             "hook_load_nrmse": float(np.sqrt(np.mean((hook[window] - ref[window]) ** 2)) / ref[window].max()),
             "payout_at_stop_err_m": float(payout[window][-1] - payout_ref[window][-1]),
+            "capture_lateral_impulse_kNs": float(np.trapezoid(forces[capture, 1], t[capture]) / 1e3),
+            "fullorder_capture_lateral_impulse_kNs": float(np.trapezoid(ref_force[capture, 1], t[capture]) / 1e3),
             "frame_us": float(wall / (t.size - 1) * 1e6), "frame_s": dt}
 
 
@@ -79,7 +85,9 @@ def main(argv=None) -> int:
         if not args.json:
             print(f"{rid}: wire {case['wire']}, 10 Hz peak {case['peak_hook_load_10hz_kN']:.0f} kN against "
                   f"{case['fullorder_peak_hook_load_10hz_kN']:.0f} ({100 * case['peak_hook_load_10hz_err']:+.1f} %), "
-                  f"NRMSE {100 * case['hook_load_nrmse']:.1f} %, payout at the stop {case['payout_at_stop_err_m']:+.2f} m; "
+                  f"NRMSE {100 * case['hook_load_nrmse']:.1f} %, payout at the stop {case['payout_at_stop_err_m']:+.2f} m, "
+                  f"lateral impulse of the capture {case['capture_lateral_impulse_kNs']:+.2f} kN s against "
+                  f"{case['fullorder_capture_lateral_impulse_kNs']:+.2f}; "
                   f"{case['frame_us']:.2f} us a {1e3 * case['frame_s']:g} ms frame")
     summary = {k: {"median": statistics.median(abs(c[k]) for c in cases), "worst": max(abs(c[k]) for c in cases)}
                for k in ("peak_hook_load_10hz_err", "hook_load_nrmse", "payout_at_stop_err_m", "frame_us")}
