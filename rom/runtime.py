@@ -326,11 +326,8 @@ def _is(typ, cls) -> bool:
 
 
 # The arresting-gear seam: the frame engages and steps whichever arresting gear the model holds,
-# chosen at compile time by its type. Inlined, like the landing-gears seam below: a compiled call
-# passing the gears' NamedTuples costs a reference count per array in them. When the helpers behind
-# them still took whole NamedTuples, numba 0.68 inlining these seams dropped their effect (no pull
-# after the catch, wrong gear loads); tests/test_rom_neural.py checks that the frame's gear loads
-# are the lumped gears' own, and the held-out figures are the same as with the seams called.
+# chosen at compile time by its type. Not inlined: inlined (inline="always"), these seams and
+# ground_frame took the ROM trap's compile from 70 to 107 s for 1.6 ms of its 12.8 (measured).
 
 
 def arresting_gear_engage(gear_m, gear_s, wire_x_m, throat):
@@ -356,7 +353,7 @@ def arresting_gear_line_width(gear_m) -> int:
     return line_width(gear_m) if isinstance(gear_m, LumpedArrestingGear) else 1
 
 
-@overload(arresting_gear_engage, inline="always", jit_options={"cache": True, "error_model": "numpy"})
+@overload(arresting_gear_engage, jit_options={"cache": True, "error_model": "numpy"})
 def _engage_impl(gear_m, gear_s, wire_x_m, throat):
     if _is(gear_m, LumpedArrestingGear):
         return lambda gear_m, gear_s, wire_x_m, throat: lumped_engage(gear_m, gear_s, wire_x_m, throat)
@@ -365,7 +362,7 @@ def _engage_impl(gear_m, gear_s, wire_x_m, throat):
     return None
 
 
-@overload(arresting_gear_line, inline="always", jit_options={"cache": True, "error_model": "numpy"})
+@overload(arresting_gear_line, jit_options={"cache": True, "error_model": "numpy"})
 def _line_impl(gear_m, gear_s, out):
     if _is(gear_m, LumpedArrestingGear):
         return lambda gear_m, gear_s, out: lumped_line(gear_s, out)
@@ -375,7 +372,7 @@ def _line_impl(gear_m, gear_s, out):
     return no_line
 
 
-@overload(arresting_gear_step, inline="always", jit_options={"cache": True, "error_model": "numpy"})
+@overload(arresting_gear_step, jit_options={"cache": True, "error_model": "numpy"})
 def _step_impl(gear_m, gear_s, throat, throat_vel, dt, force_out):
     if _is(gear_m, LumpedArrestingGear):
         return lambda gear_m, gear_s, throat, throat_vel, dt, force_out: lumped_arrest_step(
@@ -389,6 +386,10 @@ def _step_impl(gear_m, gear_s, throat, throat_vel, dt, force_out):
 # The landing-gears seam: the frame steps whichever gears the model holds (the lumped gears or the
 # gear nets), chosen at compile time by their type, so that the lumped frame carries no code of the
 # nets' (with a run-time flag, its untaken branch cost the ROM trap 0.6 us a frame, measured).
+# Inlined: called, passing the gears' NamedTuples cost the trap 1.6 ms of its 13 (a reference count
+# per array in them). When the helpers behind it still took whole NamedTuples, numba 0.68 inlining
+# it computed wrong gear loads; tests/test_rom_neural.py checks that the frame's gear loads are the
+# lumped gears' own.
 
 
 def landing_gears_frame(gears_m, gears_s, t, x, r, yaw0, outside, first_t, first_feature, cw, d):
@@ -445,7 +446,7 @@ def _arrest_frame(hook_m, hook_s, gear_m, gear_s, x, r, f, cw, d):
     d[base + POINT_HEIGHT] = -hook_s.point[2]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def ground_frame(model, st, t, x, r):
     """One frame of every ground ROM at scenario time t [s] for the airframe state x (13, rom/features)
     with attitude matrix r (body -> frame): st.wrench, st.component_wrench and st.diag."""

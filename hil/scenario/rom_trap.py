@@ -113,8 +113,8 @@ CONTINUE = -1
 def trap_inputs(x, x13, r):
     """The ROMs' inputs of the airframe state x (flight model layout, landing-area frame): x13 (13,
     rom/features layout) and its attitude r (body -> frame). The frame is then
-    rom.runtime.ground_frame(rom, ground, t, x13, r), called by the loop itself (inlined there; it
-    takes the model's and the state's arrays out once)."""
+    rom.runtime.ground_frame(rom, ground, t, x13, r), called by the loop itself (it takes the
+    model's and the state's arrays out once)."""
     quat_to_dcm(x, QUAT, r)
     for i in range(3):
         x13[i] = x[i]
