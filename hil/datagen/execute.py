@@ -97,10 +97,16 @@ def _new_manifest(sweep: Sweep, model_hash: str, code: str) -> dict:
             "ranges": {k: {c: list(v) for c, v in r.items()} for k, r in sweep.ranges.items()}, "runs": runs}
 
 
+def _remove_dead_writes(out: Path) -> None:
+    """The temporary run files of writers that died mid-write (a killed worker whose run went to
+    another): call only while no writer of this sweep runs."""
+    for tmp in (out / "runs").glob(".*.tmp"):
+        tmp.unlink(missing_ok=True)
+
+
 def _reconcile(out: Path, sweep: Sweep, man: dict, retry_failed: bool, say) -> list[dict]:
     """Bring the manifest in line with the run files; returns the cases still to run."""
-    for tmp in (out / "runs").glob(".*.tmp"):
-        tmp.unlink()  # a writer that died mid-write
+    _remove_dead_writes(out)
     todo = []
     for case in sweep.cases:
         rid = case["run_id"]
@@ -168,6 +174,7 @@ def run_sweep(sweep: Sweep, cfg: Config, out_dir: str | Path, workers: int = 1, 
             else:
                 _run_local(workers, cfg, todo, sweep.settings, str(out), meta, record,
                            say=lambda msg: bar.bar.write(msg, file=sys.stderr))
+            _remove_dead_writes(out)  # every run has its outcome: no writer is left
     except BaseException:
         failing = True
         raise
