@@ -280,6 +280,87 @@ def test_a_hook_in_the_air_rests_on_its_stop_and_a_pulled_hook_lines_up_with_its
     np.testing.assert_allclose(w[3:], np.cross(arm, pull) - np.array([0.0, hold, 0.0]), rtol=0, atol=1e-6 * lever)
 
 
+def test_a_hook_pulled_sideways_swings_into_its_pull_and_rings_at_its_pendulum_frequency():
+    """Beyond the yoke the shank swings on its lateral hinge: under a steady pull 15 deg to starboard
+    it settles where the pull's moment about the hinge balances the centring spring and the weight,
+    and, nudged, rings at sqrt(stiffness / inertia) about the hinge (damped by the centring damper)."""
+    from hil.scenario.arrest import arrest_setup
+    from rom.lumped.hook import hook_throat, lumped_hook, new_hook_state
+
+    m = lumped_hook(arrest_setup(load_config()))
+    st = new_hook_state(m)
+    el, az = np.radians(10.0), np.radians(15.0)
+    pull = 2.0e5 * np.array([-np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+    _hook_frames(m, st, pull, 3000)
+    th, psi = st.angle[0], st.angle[2]
+    c, s = np.cos(th), np.sin(th)
+    arm, g = m.throat_m - m.yoke_m, m.gravity_mps2
+    p_h = -c * pull[0] + s * pull[2]  # the pull along the unswung hook
+    moment = arm * (pull[1] * np.cos(psi) - p_h * np.sin(psi)) - m.swing_first_moment_kg_m * s * g * np.sin(psi)
+    assert psi > np.radians(10.0)
+    assert moment == pytest.approx(m.centring_N_m_rad * psi, abs=1e-6 * arm * 2.0e5)
+    # The throat on the pull's line from the hinge, off the body's x-z plane.
+    hook_throat(m, st, _hook_frames(m, st, pull, 0), np.eye(3))
+    lateral = st.throat[1] - m.pivot_b[1]
+    assert lateral == pytest.approx(arm * np.sin(psi), rel=1e-9)
+    stiffness = arm * (pull[1] * np.sin(psi) + p_h * np.cos(psi)) + m.swing_first_moment_kg_m * s * g * np.cos(psi) \
+        + m.centring_N_m_rad
+    omega = np.sqrt(stiffness / m.swing_inertia_kg_m2)
+    zeta = m.centring_damping_N_m_s / (2.0 * m.swing_inertia_kg_m2 * omega)
+    st.angle[3] += 0.05
+    swing = np.zeros(600)
+    for k in range(swing.size):
+        _hook_frames(m, st, pull, 1)
+        swing[k] = st.angle[2] - psi
+    up = np.flatnonzero((swing[:-1] < 0.0) & (swing[1:] >= 0.0))
+    t_up = (up + swing[up] / (swing[up] - swing[up + 1])) * FRAME_S
+    period = np.mean(np.diff(t_up))
+    assert len(up) >= 4
+    assert 2.0 * np.pi / period == pytest.approx(omega * np.sqrt(1.0 - zeta ** 2), rel=0.02)
+
+
+def test_the_lumped_hooks_swing_follows_the_full_order_hook_on_a_prescribed_pull():
+    """The full-order hook alone on a prescribed airframe path under a pull ramped to 900 kN 14 deg to
+    starboard (a hook run of the training sweep's kind), and the lumped hook on the same path under
+    the same pull: the same swing about the yoke's hinge (the full-order log's hook_yaw_rad turns
+    toward body -y), and the same yaw and roll moments on the airframe."""
+    from hil.datagen.cases import run_case
+    from hil.scenario.arrest import arrest_setup
+    from rom.lumped.hook import hook_throat, lumped_hook, lumped_hook_step, new_hook_state
+
+    cond = {"clearance_m": 0.29, "compression_m": 0.3, "drift_mps": -0.3, "heave_amp_m": 0.05,
+            "heave_period_s": 0.52, "off_centre_m": 5.2, "path_seed": 828786, "pitch_deg": 5.8, "roll_deg": 4.4,
+            "runout_m": 67.5, "runout_shape": 2.2, "runout_start_s": 0.33, "sink_rate_mps": 1.16,
+            "speed_mps": 62.0, "throat_force_azimuth_deg": 14.1, "throat_force_elevation_deg": 29.4,
+            "throat_force_kN": 896.0, "throat_force_on_s": 0.18, "throat_force_rise_s": 0.44, "wire": 3,
+            "wobble_deg": 1.84, "yaw_deg": -4.9}
+    settings = {"time_limit_s": 0.8, "sample_interval_s": FRAME_S, "snapshot_interval_s": 0.01,
+                "touchdown_lead_m": 4.0}
+    cfg = load_config()
+    res = run_case(cfg, {"run_id": "hook-test", "kind": "hook", "conditions": cond}, settings)
+    assert res["status"] == "done", res.get("error")
+    rec = res["record"]["arrays"]  # name: array, or (array, its columns)
+    t, (x, _), (pull, _), (wrench, _) = (rec["t_s"], rec["airframe/state"], rec["interface/hook/throat_force"],
+                                         rec["interface/hook/wrench"])
+    diag, columns = rec["diagnostics"]
+    fom_swing = -diag[:, list(columns).index("hook_yaw_rad")]
+    r = Rotation.from_quat(np.column_stack([x[:, 7:10], x[:, 6]])).as_matrix()
+    m = lumped_hook(arrest_setup(cfg))
+    st = new_hook_state(m)
+    swing, lumped = np.zeros(t.size), np.zeros((t.size, 6))
+    for k in range(1, t.size):
+        xk, rk = np.ascontiguousarray(x[k - 1]), np.ascontiguousarray(r[k - 1])
+        hook_throat(m, st, xk, rk)
+        lumped_hook_step(m, st, xk, rk, np.ascontiguousarray(pull[k]), t[k] - t[k - 1])
+        swing[k], lumped[k] = st.angle[2], st.wrench
+    pulled = t > cond["throat_force_on_s"] + 0.1
+    assert np.degrees(fom_swing[pulled]).max() > 8.0
+    assert np.degrees(np.abs(swing - fom_swing)[pulled]).max() < 0.6
+    for i in (3, 5):  # roll and yaw
+        assert np.trapezoid(lumped[pulled, i], t[pulled]) == pytest.approx(
+            np.trapezoid(wrench[pulled, i], t[pulled]), rel=0.02)
+
+
 def test_the_lumped_purchase_line_has_the_full_order_lines_nodes():
     """Each side's lumped purchase-cable nodes sit where the full-order builder puts that side's
     below-deck line (fullorder/components/arresting_gear.py), so the two lines are equally long."""

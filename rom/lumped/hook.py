@@ -9,9 +9,14 @@ sits at pivot_b + l (-cos theta, 0, sin theta). Over a frame the airframe's moti
 rigid at its frame-start state and the cables' pull as that of the last frame; the hook steps by
 symplectic Euler at SUBSTEP_S. What it puts on the airframe (frame mean): the pull and the deck's
 force through the pivot, the hold-down damper's reaction moment, and the roll and yaw moments of
-their lateral part about the pivot, which acts at the yoke: beyond it the hook swings sideways on
-its lateral hinge (the full-order centring spring is soft) until the load passes through the hinge.
-The hook's mass rides with the airframe's (the airframe carries it).
+their lateral part about the pivot, which acts at the yoke, and the centring spring's moment about
+the yoke's lateral hinge. Beyond the yoke the shank swings sideways on that hinge (psi, + toward
+body +y), a rigid bar of the full-order shank's and point's inertia about the hinge under the pull,
+the deck's force on the point, the weight and the centring spring and its stops; under a pull it
+lines up with it (soft as the spring is, the swing rings at about 20 Hz under 100 kN and more), and
+the swing moves the throat and the point sideways off the body's x-z plane (the full-order throat
+by up to 0.34 m at a catch 5.8 m off the centreline). The hook's mass rides with the airframe's (the
+airframe carries it).
 
 Frame: the landing-area frame (z down, deck at z = 0).
 """
@@ -33,6 +38,12 @@ class LumpedHook(NamedTuple):
     throat_m: float            # pivot to throat
     point_m: float             # pivot to point
     yoke_m: float              # pivot to the lateral hinge (the yoke)
+    swing_inertia_kg_m2: float  # the shank and point about the hinge
+    swing_first_moment_kg_m: float  # their mass times their centre's distance beyond the hinge
+    centring_N_m_rad: float    # the hinge's centring spring
+    centring_damping_N_m_s: float
+    swing_limit_rad: float     # its stops
+    swing_stop_N_m_rad: float
     deployed_rad: float        # the down stop
     inertia_kg_m2: float       # about the pivot's pitch axis
     first_moment_kg_m: float   # mass times the distance from the pivot to the hook's centre of mass
@@ -49,7 +60,8 @@ class LumpedHook(NamedTuple):
 
 class LumpedHookState(NamedTuple):
     """Mutable, preallocated."""
-    angle: np.ndarray      # (2,) theta [rad], its rate [rad/s]
+    angle: np.ndarray      # (4,) theta [rad], its rate [rad/s]; psi [rad], the shank's swing about the
+                           # yoke's hinge (+ toward body +y), its rate [rad/s]
     throat: np.ndarray     # (6,) the throat's position [m] and velocity [m/s], frame
     point: np.ndarray      # (6,) the point's
     wrench: np.ndarray     # (6,) on the airframe, frame: force [N], moment about the CG [N m]; frame mean
@@ -67,7 +79,8 @@ def lumped_hook(setup) -> LumpedHook:
     fe = built.model
     pivot = np.asarray(ah["pivot_m"], float)
     lo, hi = built.node_ranges["hook"]
-    inertia = first = 0.0
+    yoke = float(h["geometry"]["y_frame_length_m"])
+    inertia = first = swing_inertia = swing_first = 0.0
     for k in range(lo, hi):
         d = fe.dof[k]
         if d[0] < 0:
@@ -76,9 +89,14 @@ def lumped_hook(setup) -> LumpedHook:
         m = fe.mass[d[0]]
         inertia += m * (r[0] ** 2 + r[2] ** 2) + (fe.mass[d[4]] if d[4] >= 0 else 0.0)
         first += m * math.hypot(r[0], r[2])
-    hd, con = h["hold_down"], h["contact"]
-    return LumpedHook(pivot, ah["length_m"] - h["geometry"]["throat_from_point_m"], float(ah["length_m"]),
-                      float(h["geometry"]["y_frame_length_m"]),
+        beyond = math.hypot(r[0], r[2]) - yoke
+        if beyond > 1e-9:
+            swing_inertia += m * beyond ** 2
+            swing_first += m * beyond
+    hd, con, ce = h["hold_down"], h["contact"], h["centring"]
+    return LumpedHook(pivot, ah["length_m"] - h["geometry"]["throat_from_point_m"], float(ah["length_m"]), yoke,
+                      swing_inertia, swing_first, float(ce["stiffness_N_m_rad"]), float(ce["damping_N_m_s"]),
+                      math.radians(ce["limit_deg"]), float(ce["stop_stiffness_N_m_rad"]),
                       math.radians(ah["deployed_angle_deg"]), inertia, first, hd["preload_N_m"],
                       hd["stiffness_N_m_rad"], hd["damping_N_m_s"], hd["stop_stiffness_N_m_rad"],
                       con["deck_stiffness_N_m"], con["deck_damping_N_s_m2"], con["deck_friction"],
@@ -86,19 +104,24 @@ def lumped_hook(setup) -> LumpedHook:
 
 
 def new_hook_state(m: LumpedHook) -> LumpedHookState:
-    return LumpedHookState(np.array([m.deployed_rad, 0.0]), np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(1))
+    return LumpedHookState(np.array([m.deployed_rad, 0.0, 0.0, 0.0]), np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(1))
 
 
 @njit(cache=True, inline="always")
-def _hook_point(m, x, r, theta, rate, length, tau, out):
+def _hook_point(m, x, r, theta, rate, cos_psi, sin_psi, psi_rate, length, tau, out):
     """Position and velocity (frame) of the point `length` [m] along the hook at theta, swinging at
-    rate [rad/s], on the airframe x (13, rom/features layout) with attitude r moved on by tau [s] at
-    its velocity -> out (6,)."""
+    rate [rad/s], the shank beyond the yoke swung by psi (its cosine and sine) at psi_rate [rad/s],
+    on the airframe x (13, rom/features layout) with attitude r moved on by tau [s] at its velocity
+    -> out (6,)."""
     c, s = math.cos(theta), math.sin(theta)
-    b0, b1, b2 = m.pivot_b[0] - length * c, m.pivot_b[1], m.pivot_b[2] + length * s  # body frame
-    e0, e2 = length * s * rate, length * c * rate  # its velocity from the swing, body frame
+    arm = max(length - m.yoke_m, 0.0)
+    along, lateral = length - arm + arm * cos_psi, arm * sin_psi
+    b0, b1, b2 = m.pivot_b[0] - along * c, m.pivot_b[1] + lateral, m.pivot_b[2] + along * s  # body frame
+    # Its velocity from the swings, body frame.
+    e0, e1, e2 = along * s * rate + lateral * psi_rate * c, arm * cos_psi * psi_rate, \
+        along * c * rate - lateral * psi_rate * s
     wx, wy, wz = x[10], x[11], x[12]  # body rates
-    v0, v1, v2 = e0 + wy * b2 - wz * b1, wz * b0 - wx * b2, e2 + wx * b1 - wy * b0
+    v0, v1, v2 = e0 + wy * b2 - wz * b1, e1 + wz * b0 - wx * b2, e2 + wx * b1 - wy * b0
     for i in range(3):
         out[i] = x[i] + tau * x[3 + i] + r[i, 0] * b0 + r[i, 1] * b1 + r[i, 2] * b2
         out[3 + i] = x[3 + i] + r[i, 0] * v0 + r[i, 1] * v1 + r[i, 2] * v2
@@ -111,30 +134,45 @@ def lumped_hook_step(m, st, x, r, pull, dt):
     st.point at the step's end."""
     # The pull and gravity in the body frame (the pull held over the step).
     px = r[0, 0] * pull[0] + r[1, 0] * pull[1] + r[2, 0] * pull[2]
+    py = r[0, 1] * pull[0] + r[1, 1] * pull[1] + r[2, 1] * pull[2]
     pz = r[0, 2] * pull[0] + r[1, 2] * pull[1] + r[2, 2] * pull[2]
-    gx, gz = r[2, 0] * m.gravity_mps2, r[2, 2] * m.gravity_mps2
+    gx, gy, gz = r[2, 0] * m.gravity_mps2, r[2, 1] * m.gravity_mps2, r[2, 2] * m.gravity_mps2
     n = max(1, int(round(dt / m.substep_s)))
     h = dt / n
     w = st.wrench
     for i in range(6):
         w[i] = 0.0
     st.deck_N[0] = 0.0
-    th, om = st.angle[0], st.angle[1]
+    th, om, psi, psi_rate = st.angle[0], st.angle[1], st.angle[2], st.angle[3]
+    throat_arm, point_arm = m.throat_m - m.yoke_m, m.point_m - m.yoke_m
+    cp, sp = math.cos(psi), math.sin(psi)
+    c0, s0 = math.cos(th), math.sin(th)
+    # The swing, stepped once a frame (it rings at 10-40 Hz): about the hinge, arm (F_y cos psi -
+    # F_h sin psi) for a force F at arm beyond it (F_h: along the unswung hook), against the
+    # centring spring, its damper and its stops; the deck's share comes from the substeps.
+    centring = m.centring_N_m_rad * psi + m.centring_damping_N_m_s * psi_rate
+    if abs(psi) > m.swing_limit_rad:
+        centring += m.swing_stop_N_m_rad * (psi - math.copysign(m.swing_limit_rad, psi))
+    ps = throat_arm * (py * cp - (s0 * pz - c0 * px) * sp) \
+        + m.swing_first_moment_kg_m * (gy * cp - (s0 * gz - c0 * gx) * sp) - centring
     pt = st.point
     for k in range(n):
         c, s = math.cos(th), math.sin(th)
-        q = m.throat_m * (s * px + c * pz) + m.first_moment_kg_m * (s * gx + c * gz)
+        # Pitch: each force's moment about the pivot's axis, at its place along the hook.
+        q = (m.yoke_m + throat_arm * cp) * (s * px + c * pz) + m.first_moment_kg_m * (s * gx + c * gz)
         hold = m.hold_preload_N_m + m.hold_stiffness_N_m_rad * (m.deployed_rad - th) - m.hold_damping_N_m_s * om
         if th > m.deployed_rad:
             hold -= m.stop_stiffness_N_m_rad * (th - m.deployed_rad)
-        _hook_point(m, x, r, th, om, m.point_m, k * h, pt)
+        _hook_point(m, x, r, th, om, cp, sp, psi_rate, m.point_m, k * h, pt)
         if pt[2] > 0.0:  # the point in the deck: its normal force (up, -z) and friction against its slide
             nrm = max(0.0, m.deck_stiffness_N_m * pt[2] + m.deck_damping_N_s_m2 * pt[2] * pt[5])
             slide = math.sqrt(pt[3] * pt[3] + pt[4] * pt[4] + 0.05 * 0.05)
             fx, fy, fz = -m.deck_friction * nrm * pt[3] / slide, -m.deck_friction * nrm * pt[4] / slide, -nrm
             fdx = r[0, 0] * fx + r[1, 0] * fy + r[2, 0] * fz  # body frame
+            fdy = r[0, 1] * fx + r[1, 1] * fy + r[2, 1] * fz
             fdz = r[0, 2] * fx + r[1, 2] * fy + r[2, 2] * fz
-            q += m.point_m * (s * fdx + c * fdz)
+            q += (m.yoke_m + point_arm * cp) * (s * fdx + c * fdz)
+            ps += point_arm * (fdy * cp - (s * fdz - c * fdx) * sp) / n
             st.deck_N[0] += nrm / n
             w[0] += fx / n
             w[1] += fy / n
@@ -144,7 +182,12 @@ def lumped_hook_step(m, st, x, r, pull, dt):
             w[3 + i] -= r[i, 1] * hold / n
         om += h * (q + hold) / m.inertia_kg_m2
         th += h * om
-    st.angle[0], st.angle[1] = th, om
+    # The centring spring's reaction: -centring about the hinge's axis (s, 0, c) (psi turns about minus it).
+    for i in range(3):
+        w[3 + i] -= (r[i, 0] * s0 + r[i, 2] * c0) * centring
+    psi_rate += dt * ps / m.swing_inertia_kg_m2
+    psi += dt * psi_rate
+    st.angle[0], st.angle[1], st.angle[2], st.angle[3] = th, om, psi, psi_rate
     for i in range(3):
         w[i] += pull[i]
     # The forces through the pivot: their moment about the CG.
@@ -160,10 +203,11 @@ def lumped_hook_step(m, st, x, r, pull, dt):
     mx, mz = -m.yoke_m * math.sin(th) * fy, -m.yoke_m * math.cos(th) * fy
     for i in range(3):
         w[3 + i] += r[i, 0] * mx + r[i, 2] * mz
-    _hook_point(m, x, r, th, om, m.point_m, dt, st.point)
+    _hook_point(m, x, r, th, om, math.cos(psi), math.sin(psi), psi_rate, m.point_m, dt, st.point)
 
 
 @njit(cache=True, inline="always")
 def hook_throat(m, st, x, r):
     """st.throat: the throat's position and velocity (frame) on the airframe x with attitude r."""
-    _hook_point(m, x, r, st.angle[0], st.angle[1], m.throat_m, 0.0, st.throat)
+    a = st.angle
+    _hook_point(m, x, r, a[0], a[1], math.cos(a[2]), math.sin(a[2]), a[3], m.throat_m, 0.0, st.throat)
