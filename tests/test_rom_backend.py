@@ -57,6 +57,34 @@ def test_fly_with_the_rom_backend_reports_backend_envelope_and_provenance(artifa
     assert s["frames"] > 0 and s["energy_balance_error"] is None
 
 
+def test_the_rom_traps_log_has_the_lumped_hooks_throat_pull_and_swing():
+    """The ROM trap of the Table 5 case 2 m off the centreline logs the lumped hook's throat (on the
+    hook at the logged airframe state, the shank swung by the logged angle), the cables' pull on it
+    (its norm the hook load) and the swing, in the full-order log's channels and conventions."""
+    from hil.roms import load_rom
+    from rom.lumped.hook import lumped_hook
+
+    cfg = load_config()
+    cfg = cfg.with_value("scenario", "arrest.lateral_offset_m", 2.0)
+    res = rom_trap.run_trap_rom(cfg, handover_at_threshold(cfg), load_rom(None, cfg).model)
+    log = res.log
+    c = lambda k: log[:, COL[k]]  # noqa: E731
+    pulled = c("hook_load_N") > 1e5
+    assert pulled.sum() > 100
+    pull = np.column_stack([c("hook_fx_N"), c("hook_fy_N"), c("hook_fz_N")])
+    np.testing.assert_allclose(np.linalg.norm(pull, axis=1), c("hook_load_N"), rtol=1e-12, atol=1e-6)
+    assert (c("hook_fx_N")[pulled] < 0.0).all()
+    hook = lumped_hook(rom_trap.arrest_setup(cfg))
+    rot = Rotation.from_quat(np.column_stack([c("quat_x"), c("quat_y"), c("quat_z"), c("quat_w")]))
+    throat = np.column_stack([c("throat_x_m"), c("throat_y_m"), c("throat_z_m")])
+    throat_b = rot.inv().apply(throat - np.column_stack([c("x_m"), c("y_m"), c("z_m")])) - hook.pivot_b
+    arm = hook.throat_m - hook.yoke_m
+    np.testing.assert_allclose(throat_b[:, 1], -arm * np.sin(c("hook_yaw_rad")), atol=1e-9)
+    np.testing.assert_allclose(np.hypot(throat_b[:, 0], throat_b[:, 2]),
+                               hook.yoke_m + arm * np.cos(c("hook_yaw_rad")), atol=1e-9)
+    assert np.abs(c("hook_yaw_rad")[pulled]).max() > np.radians(0.5)
+
+
 def test_a_missing_or_tampered_artifact_is_refused(artifact, tmp_path, capsys):
     assert main(["fly", "--scenario", "arrest", "--rom", str(tmp_path / "nope.h5")]) == 2
     assert "ROM artifact error" in capsys.readouterr().err

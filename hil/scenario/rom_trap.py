@@ -56,6 +56,10 @@ _DIAG_COLS = np.array([COL.get(n, -1) for n in DIAGNOSTICS], dtype=np.int64)
 _WRENCH_COLS = np.array([COL[f"{'hook' if c == 'arrest' else c}_on_airframe_fx_N"] for c in COMPONENTS], dtype=np.int64)
 _C_T, _C_X, _C_ROLL, _C_P, _C_QUAT, _C_WIRE, _C_ENGAGED = (COL[c] for c in ("t_s", "x_m", "roll_rad", "p_rps", "quat_w",
                                                                             "wire", "engaged"))
+# The lumped hook's: the throat's place and velocity, the cables' pull on it, the shank's swing.
+_THROAT_COLS = np.array([COL[c] for c in ("throat_x_m", "throat_y_m", "throat_z_m", "throat_vx_mps", "throat_vy_mps",
+                                          "throat_vz_mps")], dtype=np.int64)
+_C_PULL, _C_HOOK_YAW = COL["hook_fx_N"], COL["hook_yaw_rad"]
 STOPPED, BOLTER, TIME_LIMIT, DIVERGED = 0, 1, 2, 3
 # Beyond these a trap has blown up though its numbers are still finite (an explicit step past its
 # stability limit grows by orders of magnitude a frame, and reaches inf only after tens of frames):
@@ -65,10 +69,11 @@ OUTCOMES = ("stopped", "bolter", "time limit", "diverged")
 
 
 @njit(cache=True, error_model="numpy")
-def _log_row(out, t, x13, r, diag, component_wrench, wire, engaged):
+def _log_row(out, t, x13, r, diag, component_wrench, wire, engaged, hook_angle, throat, pull):
     """A log row (CHANNELS) at time t [s]: the airframe state x13 with attitude r and the ROMs'
-    frame (GroundState.diag, .component_wrench, .wire, .engaged; its arrays, not the state: a
-    NamedTuple passed to a compiled call counts a reference per array in it)."""
+    frame (GroundState.diag, .component_wrench, .wire, .engaged, and the hook's .hook.angle,
+    .hook.throat, .hook_force; its arrays, not the state: a NamedTuple passed to a compiled call
+    counts a reference per array in it)."""
     out[_C_T] = t
     for i in range(6):
         out[_C_X + i] = x13[i]
@@ -86,6 +91,11 @@ def _log_row(out, t, x13, r, diag, component_wrench, wire, engaged):
             out[_WRENCH_COLS[c] + i] = component_wrench[c, i]
     out[_C_WIRE] = wire[0] + 1
     out[_C_ENGAGED] = engaged[0]
+    for i in range(6):
+        out[_THROAT_COLS[i]] = throat[i]
+    for i in range(3):
+        out[_C_PULL + i] = pull[i]
+    out[_C_HOOK_YAW] = -hook_angle[2]  # the full-order log's: about the hinge's axis, + toward body -y
 
 
 class TrapScratch(NamedTuple):
@@ -174,6 +184,7 @@ def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stri
     # per array in it).
     x13, r, ev = sc.x13, sc.r, sc.events
     diag, cw, wrench, engaged, wire = st.diag, st.component_wrench, st.wrench, st.engaged, st.wire
+    hook_angle, throat, pull = st.hook.angle, st.hook.throat, st.hook_force
     gear_m, gear_s = rom.arresting_gear, st.gear
     for k in range(n_max + 1):
         t = k * dt
@@ -184,7 +195,7 @@ def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stri
         if done:
             outcome = code
         if k % stride == 0 or done or k == n_max:
-            _log_row(log[rows], t, x13, r, diag, cw, wire, engaged)
+            _log_row(log[rows], t, x13, r, diag, cw, wire, engaged, hook_angle, throat, pull)
             arresting_gear_line(gear_m, gear_s, lines[rows])
             rows += 1
         if done or k == n_max:

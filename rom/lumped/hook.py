@@ -130,8 +130,9 @@ def _hook_point(m, x, r, theta, rate, cos_psi, sin_psi, psi_rate, length, tau, o
 @njit(cache=True, inline="always")
 def lumped_hook_step(m, st, x, r, pull, dt):
     """Advance the hook by dt [s] on the airframe x (13) with attitude r (body -> frame) under the
-    cables' pull (3,) [N, frame] on the throat: st.wrench, st.deck_N (frame means), and st.throat,
-    st.point at the step's end."""
+    cables' pull (3,) [N, frame] on the throat: st.wrench, st.deck_N (frame means), st.point at the
+    step's end, and st.throat with the step's end angles on the airframe as given (what the trap
+    logs; hook_throat places it for the next frame)."""
     # The pull and gravity in the body frame (the pull held over the step).
     px = r[0, 0] * pull[0] + r[1, 0] * pull[1] + r[2, 0] * pull[2]
     py = r[0, 1] * pull[0] + r[1, 1] * pull[1] + r[2, 1] * pull[2]
@@ -203,7 +204,9 @@ def lumped_hook_step(m, st, x, r, pull, dt):
     mx, mz = -m.yoke_m * math.sin(th) * fy, -m.yoke_m * math.cos(th) * fy
     for i in range(3):
         w[3 + i] += r[i, 0] * mx + r[i, 2] * mz
-    _hook_point(m, x, r, th, om, math.cos(psi), math.sin(psi), psi_rate, m.point_m, dt, st.point)
+    cp, sp = math.cos(psi), math.sin(psi)
+    _hook_point(m, x, r, th, om, cp, sp, psi_rate, m.point_m, dt, st.point)
+    _hook_point(m, x, r, th, om, cp, sp, psi_rate, m.throat_m, 0.0, st.throat)
 
 
 @njit(cache=True, inline="always")
