@@ -88,8 +88,9 @@ def lumped_hook(setup) -> LumpedHook:
         r = fe.x0[k] - pivot
         m = fe.mass[d[0]]
         inertia += m * (r[0] ** 2 + r[2] ** 2) + (fe.mass[d[4]] if d[4] >= 0 else 0.0)
-        first += m * math.hypot(r[0], r[2])
-        beyond = math.hypot(r[0], r[2]) - yoke
+        along = math.hypot(r[0], r[2])
+        first += m * along
+        beyond = along - yoke
         if beyond > 1e-9:
             swing_inertia += m * beyond ** 2
             swing_first += m * beyond
@@ -204,9 +205,8 @@ def lumped_hook_step(m, st, x, r, pull, dt):
     mx, mz = -m.yoke_m * math.sin(th) * fy, -m.yoke_m * math.cos(th) * fy
     for i in range(3):
         w[3 + i] += r[i, 0] * mx + r[i, 2] * mz
-    cp, sp = math.cos(psi), math.sin(psi)
-    _hook_point(m, x, r, th, om, cp, sp, psi_rate, m.point_m, dt, st.point)
-    _hook_point(m, x, r, th, om, cp, sp, psi_rate, m.throat_m, 0.0, st.throat)
+    _hook_point(m, x, r, th, om, math.cos(psi), math.sin(psi), psi_rate, m.point_m, dt, st.point)
+    hook_throat(m, st, x, r)
 
 
 @njit(cache=True, inline="always")
