@@ -9,7 +9,8 @@ Frame and state layout: rom/features.py.
 
 A POD-ECSW artifact (`ground_rom_from_pod_artifact`) puts the reduced wire (rom/pod/arresting_gear.py)
 in the lumped arresting gear's place, behind one seam (arresting_gear_engage, arresting_gear_step);
-its arrest net is a net of no size and it has no hook stress (nan).
+its arrest net is a net of no size, and its hook stress is the lumped hook's (rom/lumped/hook_stress.py:
+the full-order hook's beams under the lumped hook's loads and motion).
 
 The gears are the full-order gears stepped on their own (rom/lumped/landing_gear.py; the
 artifact's gear nets, NeuralLandingGears, with neural_gears), behind the seam landing_gears_frame. The arrest's loads are physics too: the lumped arresting
@@ -48,7 +49,8 @@ from .features import (ARREST_DIAGNOSTICS, ARREST_INPUTS, COMPONENTS, GEAR_DIAGN
 from .lumped.arresting_gear import (LumpedArrestingGear, LumpedArrestState, line_width, lumped_arrest_step,
                                     lumped_arresting_gear, lumped_line,
                                     lumped_engage, new_lumped_state)
-from .lumped.hook import LumpedHook, LumpedHookState, hook_throat, lumped_hook, lumped_hook_step, new_hook_state
+from .lumped.hook import (LumpedHook, LumpedHookState, hook_throat, lumped_hook, lumped_hook_step, lumped_hook_stress_Pa,
+                          new_hook_state)
 from .lumped.landing_gear import (LumpedGearState, LumpedLandingGears, lumped_gears_step, lumped_landing_gears,
                                   new_gear_state)
 from .pod.arresting_gear import (POD_ARRAYS, THROAT_FEATURES, PodArrestingGear, PodArrestState, new_pod_state,
@@ -101,7 +103,7 @@ class GroundRom(NamedTuple):
     arresting_gear: LumpedArrestingGear | PodArrestingGear
     hook: LumpedHook
     landing_gears: LumpedLandingGears | NeuralLandingGears
-    has_nets: bool              # a neural set's nets (False: a POD-ECSW set, no hook stress: nan)
+    has_nets: bool              # a neural set's nets (False: a POD-ECSW set; the hook's stress from the lumped hook)
 
 
 class GroundState(NamedTuple):
@@ -208,7 +210,7 @@ def for_case(model: GroundRom, setup, yaw0_rad: float) -> GroundRom:
 def ground_rom_from_pod_artifact(art: Artifact, setup) -> GroundRom:
     """The runtime model of a POD-ECSW artifact (ArtifactError when it does not fit the setup): the
     reduced wire as the arresting gear, with the lumped hook and landing gears of the full-order
-    setup; no nets (an arrest net of no size, run for nothing), so no hook stress."""
+    setup; no nets (an arrest net of no size, run for nothing): the hook's stress is the lumped hook's."""
     arrays = art.components.get("arresting_gear")
     if arrays is None:
         raise ArtifactError(f"{art.path}: no 'arresting_gear' component (a POD-ECSW set reduces the arresting gear)")
@@ -481,8 +483,10 @@ def ground_frame(model, st, t, x, r):
     xa[PAST_WIRE] = max(xa[PAST_WIRE], past_wire_floor_m)
     _check_envelope(outside, first_t, first_feature, 3, t, xa, arrest_lo, arrest_hi)
     net_step(arrest, scratch, xa, ya)
-    d[3 * (N_GEAR_OUT - 6) + NET_HOOK_STRESS] = ya[6 + NET_HOOK_STRESS] if has_nets else np.nan
     _arrest_frame(hook_m, hook_s, gear_m, gear_s, x, r, pull, cw, d)
+    # The hook's stress: the arrest net's in a neural set, else from the lumped hook's loads and motion.
+    d[3 * (N_GEAR_OUT - 6) + NET_HOOK_STRESS] = (ya[6 + NET_HOOK_STRESS] if has_nets
+                                                 else lumped_hook_stress_Pa(hook_m, hook_s, r, pull))
     for i in range(6):
         w[i] = cw[0, i] + cw[1, i] + cw[2, i] + cw[3, i]
 

@@ -2,7 +2,8 @@
 crosshead, quasi-static equilibrium with the engine and symmetry of a centred pull, no force
 before the throat reaches the wire, the slide through the throat, the pendant's transverse waves
 against the wave equation, and no allocation in steady-state stepping; the landing gears
-against the full-order gears on the same prescribed touchdown."""
+against the full-order gears on the same prescribed touchdown; the hook's swing and stress against
+the full-order hook on the same prescribed airframe path and pull."""
 
 import math
 
@@ -15,6 +16,7 @@ from scipy.spatial.transform import Rotation
 from hil.config import load_config
 from rom.lumped.arresting_gear import (PENDANT_MODES, lumped_arrest_step, lumped_arresting_gear, lumped_engage,
                                       new_lumped_state, pendant_modes_kick, pendant_modes_step, pendant_shape)
+from rom.lumped.hook import lumped_hook_step, lumped_hook_stress_Pa
 
 WIRE_X_M = 67.0
 FRAME_S = 1.0e-3
@@ -319,21 +321,23 @@ def test_a_hook_pulled_sideways_swings_into_its_pull_and_rings_at_its_pendulum_f
     assert 2.0 * np.pi / period == pytest.approx(omega * np.sqrt(1.0 - zeta ** 2), rel=0.02)
 
 
-def test_the_lumped_hooks_swing_follows_the_full_order_hook_on_a_prescribed_pull():
-    """The full-order hook alone on a prescribed airframe path under a pull ramped to 900 kN 14 deg to
-    starboard (a hook run of the training sweep's kind), and the lumped hook on the same path under
-    the same pull: the same swing about the yoke's hinge (the full-order log's hook_yaw_rad turns
-    toward body -y), and the same yaw and roll moments on the airframe."""
-    from hil.datagen.cases import run_case
-    from hil.scenario.arrest import arrest_setup
-    from rom.lumped.hook import hook_throat, lumped_hook, lumped_hook_step, new_hook_state
-
-    cond = {"clearance_m": 0.29, "compression_m": 0.3, "drift_mps": -0.3, "heave_amp_m": 0.05,
+# A hook run of the training sweep's kind: the full-order hook alone on a prescribed airframe path.
+HOOK_RUN = {"clearance_m": 0.29, "compression_m": 0.3, "drift_mps": -0.3, "heave_amp_m": 0.05,
             "heave_period_s": 0.52, "off_centre_m": 5.2, "path_seed": 828786, "pitch_deg": 5.8, "roll_deg": 4.4,
             "runout_m": 67.5, "runout_shape": 2.2, "runout_start_s": 0.33, "sink_rate_mps": 1.16,
             "speed_mps": 62.0, "throat_force_azimuth_deg": 14.1, "throat_force_elevation_deg": 29.4,
             "throat_force_kN": 896.0, "throat_force_on_s": 0.18, "throat_force_rise_s": 0.44, "wire": 3,
             "wobble_deg": 1.84, "yaw_deg": -4.9}
+
+
+def _hook_on_a_full_order_path(cond: dict) -> dict:
+    """The full-order hook alone for 0.8 s on the prescribed airframe path and pull of cond, and the
+    lumped hook on the same path under the same pull (frame by frame): times, the full-order
+    diagnostics and wrench, the lumped swing, wrench and stress."""
+    from hil.datagen.cases import run_case
+    from hil.scenario.arrest import arrest_setup
+    from rom.lumped.hook import hook_throat, lumped_hook, lumped_hook_step, lumped_hook_stress_Pa, new_hook_state
+
     settings = {"time_limit_s": 0.8, "sample_interval_s": FRAME_S, "snapshot_interval_s": 0.01,
                 "touchdown_lead_m": 4.0}
     cfg = load_config()
@@ -343,22 +347,92 @@ def test_the_lumped_hooks_swing_follows_the_full_order_hook_on_a_prescribed_pull
     t, (x, _), (pull, _), (wrench, _) = (rec["t_s"], rec["airframe/state"], rec["interface/hook/throat_force"],
                                          rec["interface/hook/wrench"])
     diag, columns = rec["diagnostics"]
-    fom_swing = -diag[:, list(columns).index("hook_yaw_rad")]
     r = Rotation.from_quat(np.column_stack([x[:, 7:10], x[:, 6]])).as_matrix()
     m = lumped_hook(arrest_setup(cfg))
     st = new_hook_state(m)
-    swing, lumped = np.zeros(t.size), np.zeros((t.size, 6))
+    swing, lumped, stress = np.zeros(t.size), np.zeros((t.size, 6)), np.zeros(t.size)
     for k in range(1, t.size):
-        xk, rk = np.ascontiguousarray(x[k - 1]), np.ascontiguousarray(r[k - 1])
+        xk, rk, pk = np.ascontiguousarray(x[k - 1]), np.ascontiguousarray(r[k - 1]), np.ascontiguousarray(pull[k])
         hook_throat(m, st, xk, rk)
-        lumped_hook_step(m, st, xk, rk, np.ascontiguousarray(pull[k]), t[k] - t[k - 1])
-        swing[k], lumped[k] = st.angle[2], st.wrench
-    pulled = t > cond["throat_force_on_s"] + 0.1
+        lumped_hook_step(m, st, xk, rk, pk, t[k] - t[k - 1])
+        swing[k], lumped[k], stress[k] = st.angle[2], st.wrench, lumped_hook_stress_Pa(m, st, rk, pk)
+    column = {c: diag[:, i] for i, c in enumerate(columns)}
+    return {"t": t, "fom": column, "fom_wrench": wrench, "swing": swing, "wrench": lumped, "stress_Pa": stress}
+
+
+def _stress_10hz_MPa(stress_Pa: np.ndarray) -> np.ndarray:
+    from fullorder.arrest import ACCEL_CUTOFF_HZ, lowpass
+
+    return lowpass(stress_Pa, FRAME_S, ACCEL_CUTOFF_HZ) / 1e6
+
+
+def test_the_lumped_hooks_swing_and_stress_follow_the_full_order_hook_on_a_prescribed_pull():
+    """The full-order hook alone on a prescribed airframe path under a pull ramped to 900 kN 14 deg to
+    starboard, and the lumped hook on the same path under the same pull: the same swing about the
+    yoke's hinge (the full-order log's hook_yaw_rad turns toward body -y), the same yaw and roll
+    moments on the airframe, and the full-order hook's stress (10 Hz) from the full-order beams
+    under the lumped hook's loads (the legs share the swung shank's lateral pull, 790 and 117 kN)."""
+    run = _hook_on_a_full_order_path(HOOK_RUN)
+    t, swing, lumped, wrench = run["t"], run["swing"], run["wrench"], run["fom_wrench"]
+    fom_swing = -run["fom"]["hook_yaw_rad"]
+    pulled = t > HOOK_RUN["throat_force_on_s"] + 0.1
     assert np.degrees(fom_swing[pulled]).max() > 8.0
     assert np.degrees(np.abs(swing - fom_swing)[pulled]).max() < 0.6
     for i in (3, 5):  # roll and yaw
         assert np.trapezoid(lumped[pulled, i], t[pulled]) == pytest.approx(
             np.trapezoid(wrench[pulled, i], t[pulled]), rel=0.02)
+    fom, rom = _stress_10hz_MPa(run["fom"]["hook_stress_Pa"]), _stress_10hz_MPa(run["stress_Pa"])
+    assert fom.max() > 400.0
+    assert rom.max() == pytest.approx(fom.max(), rel=0.02)
+    heavy = t > HOOK_RUN["throat_force_on_s"] + 0.2  # 450 kN and more
+    assert np.abs(rom - fom)[heavy].max() < 0.05 * fom.max()
+
+
+def test_the_lumped_hooks_stress_follows_the_full_order_hook_through_its_upswing():
+    """A 150 kN pull nearly along the deck, rising in 30 ms, swings the hook up by 47 deg in 0.1 s (the
+    upswing after a catch): its hold-down damper's moment bends the Y-frame's legs at the lugs, where
+    the full-order hook's stress peaks (650 MPa; the paper's high-stress area in the Y-frame during the
+    upswing). The lumped hook on the same path and pull swings the same way and gives that stress
+    from the full-order beams under its loads and its swing's d'Alembert inertia: its 10 Hz peak
+    within 3 %, its history within 6 % of that peak."""
+    cond = dict(HOOK_RUN, throat_force_kN=150.0, throat_force_elevation_deg=5.0, throat_force_azimuth_deg=0.0,
+                throat_force_rise_s=0.03)
+    run = _hook_on_a_full_order_path(cond)
+    t, pitch = run["t"], run["fom"]["hook_pitch_rad"]
+    assert pitch.min() < -0.8
+    fom, rom = _stress_10hz_MPa(run["fom"]["hook_stress_Pa"]), _stress_10hz_MPa(run["stress_Pa"])
+    assert fom.max() > 600.0
+    assert rom.max() == pytest.approx(fom.max(), rel=0.03)
+    pulled = t > cond["throat_force_on_s"]
+    assert np.abs(rom - fom)[pulled].max() < 0.06 * fom.max()
+
+
+@njit
+def _hook_frames_and_stress(m, st, x, r, pull, n, out):
+    for k in range(n):
+        lumped_hook_step(m, st, x, r, pull, FRAME_S)
+        out[k % out.size] = lumped_hook_stress_Pa(m, st, r, pull)
+
+
+def test_the_lumped_hook_and_its_stress_allocate_nothing_in_steady_state():
+    """The hook pulled aft with its point on the deck, stepped and its stress taken every frame."""
+    from hil.scenario.arrest import arrest_setup
+    from rom.lumped.hook import lumped_hook, new_hook_state
+
+    m = lumped_hook(arrest_setup(load_config()))
+    x = np.zeros(13)
+    x[2], x[3], x[6] = -2.1, 60.0, 1.0
+    pull, out = np.array([-2.0e5, 1.0e4, 2.0e4]), np.zeros(8)
+
+    def allocations(n):
+        st = new_hook_state(m)
+        before = rtsys.get_allocation_stats()
+        _hook_frames_and_stress(m, st, x, np.eye(3), pull, n, out)
+        return rtsys.get_allocation_stats().alloc - before.alloc
+
+    allocations(10)  # compile
+    assert allocations(3000) == allocations(10)
+    assert np.all(out > 0.0)
 
 
 def test_the_lumped_purchase_line_has_the_full_order_lines_nodes():

@@ -267,6 +267,4 @@ def run_trap_rom(cfg: Config, handover: Handover, rom, progress=None) -> ArrestR
     summary.update(mass_kg=cfg.aircraft["mass"]["mass_kg"], energy_balance_error=None, dofs=None,
                    envelope=envelope_report(st, float(events[0]) if engaged else None, dt), frames=int(events[5]),
                    frame_s=dt)
-    if not su.rom.has_nets:  # a POD-ECSW set: no hook stress model
-        summary.update(max_hook_stress_MPa=None, max_hook_stress_10hz_MPa=None)
     return ArrestResult(summary, log, arrest_setup(cfg), lines=lines[:rows])

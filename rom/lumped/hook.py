@@ -16,7 +16,8 @@ the deck's force on the point, the weight and the centring spring and its stops;
 lines up with it (soft as the spring is, the swing rings at about 20 Hz under 100 kN and more), and
 the swing moves the throat and the point sideways off the body's x-z plane (the full-order throat
 by up to 0.34 m at a catch 5.8 m off the centreline). The hook's mass rides with the airframe's (the
-airframe carries it).
+airframe carries it). Its stress (lumped_hook_stress_Pa): the full-order hook's beams under the
+frame's loads and motion (hook_stress.py).
 
 Frame: the landing-area frame (z down, deck at z = 0).
 """
@@ -28,6 +29,8 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+
+from .hook_stress import HookStress, HookStressWork, hook_stress_Pa, hook_stress_model, new_hook_stress_work
 
 SUBSTEP_S = 1.0e-4
 
@@ -56,6 +59,7 @@ class LumpedHook(NamedTuple):
     deck_friction: float
     gravity_mps2: float
     substep_s: float
+    stress: HookStress         # the full-order hook's beams, for its stress
 
 
 class LumpedHookState(NamedTuple):
@@ -66,6 +70,9 @@ class LumpedHookState(NamedTuple):
     point: np.ndarray      # (6,) the point's
     wrench: np.ndarray     # (6,) on the airframe, frame: force [N], moment about the CG [N m]; frame mean
     deck_N: np.ndarray     # (1,) the deck's normal force on the point, frame mean
+    motion: np.ndarray     # (9,) over the frame: theta, its rate and acceleration, psi, its rate and
+                           # acceleration [rad, rad/s, rad/s^2]; the deck's mean force on the point [N, body]
+    stress_work: HookStressWork
 
 
 def lumped_hook(setup) -> LumpedHook:
@@ -101,11 +108,14 @@ def lumped_hook(setup) -> LumpedHook:
                       math.radians(ah["deployed_angle_deg"]), inertia, first, hd["preload_N_m"],
                       hd["stiffness_N_m_rad"], hd["damping_N_m_s"], hd["stop_stiffness_N_m_rad"],
                       con["deck_stiffness_N_m"], con["deck_damping_N_s_m2"], con["deck_friction"],
-                      float(fe.gravity[2]), SUBSTEP_S)
+                      float(fe.gravity[2]), SUBSTEP_S,
+                      hook_stress_model(built, built.hook, pivot, math.radians(ah["deployed_angle_deg"]),
+                                        float(con["joint_stiffness_N_m"])))
 
 
 def new_hook_state(m: LumpedHook) -> LumpedHookState:
-    return LumpedHookState(np.array([m.deployed_rad, 0.0, 0.0, 0.0]), np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(1))
+    return LumpedHookState(np.array([m.deployed_rad, 0.0, 0.0, 0.0]), np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(1),
+                           np.zeros(9), new_hook_stress_work(m.stress))
 
 
 @njit(cache=True, inline="always")
@@ -146,6 +156,7 @@ def lumped_hook_step(m, st, x, r, pull, dt):
         w[i] = 0.0
     st.deck_N[0] = 0.0
     th, om, psi, psi_rate = st.angle[0], st.angle[1], st.angle[2], st.angle[3]
+    th0, om0 = th, om
     throat_arm, point_arm = m.throat_m - m.yoke_m, m.point_m - m.yoke_m
     cp, sp = math.cos(psi), math.sin(psi)
     c0, s0 = math.cos(th), math.sin(th)
@@ -187,6 +198,12 @@ def lumped_hook_step(m, st, x, r, pull, dt):
     # The centring spring's reaction: -centring about the hinge's axis (s, 0, c) (psi turns about minus it).
     for i in range(3):
         w[3 + i] -= (r[i, 0] * s0 + r[i, 2] * c0) * centring
+    # The frame's motion and the deck's mean force (in w so far), for the stress.
+    mo = st.motion
+    mo[0], mo[1], mo[2] = 0.5 * (th0 + th), (th - th0) / dt, (om - om0) / dt
+    mo[3], mo[4], mo[5] = psi, psi_rate, ps / m.swing_inertia_kg_m2
+    for i in range(3):
+        mo[6 + i] = r[0, i] * w[0] + r[1, i] * w[1] + r[2, i] * w[2]
     psi_rate += dt * ps / m.swing_inertia_kg_m2
     psi += dt * psi_rate
     st.angle[0], st.angle[1], st.angle[2], st.angle[3] = th, om, psi, psi_rate
@@ -207,6 +224,19 @@ def lumped_hook_step(m, st, x, r, pull, dt):
         w[3 + i] += r[i, 0] * mx + r[i, 2] * mz
     _hook_point(m, x, r, th, om, math.cos(psi), math.sin(psi), psi_rate, m.point_m, dt, st.point)
     hook_throat(m, st, x, r)
+
+
+@njit(cache=True, inline="always")
+def lumped_hook_stress_Pa(m, st, r, pull):
+    """The hook's largest stress [Pa] (hook_stress.py) over the last step: its motion, the deck's force
+    and the cables' pull (3,) [N, frame] on the airframe with attitude r."""
+    mo = st.motion
+    px = r[0, 0] * pull[0] + r[1, 0] * pull[1] + r[2, 0] * pull[2]
+    py = r[0, 1] * pull[0] + r[1, 1] * pull[1] + r[2, 1] * pull[2]
+    pz = r[0, 2] * pull[0] + r[1, 2] * pull[1] + r[2, 2] * pull[2]
+    g = m.gravity_mps2
+    return hook_stress_Pa(m.stress, st.stress_work, mo[0], mo[1], mo[2], mo[3], mo[4], mo[5], px, py, pz, mo[6], mo[7],
+                          mo[8], r[2, 0] * g, r[2, 1] * g, r[2, 2] * g)
 
 
 @njit(cache=True, inline="always")
