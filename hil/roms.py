@@ -34,7 +34,7 @@ class LoadedRom:
                 "trained_on": self.artifact.meta["provenance"]["dataset"],
                 "components": {"gears": "neural" if isinstance(self.model.landing_gears, NeuralLandingGears) else "lumped full-order",
                                "arresting gear": "POD-ECSW" if pod else "lumped full-order",
-                               "hook": "lumped full-order", "hook stress": "none" if pod else "neural"}}
+                               "hook": "lumped full-order", "hook stress": "full-order beams, lumped loads"}}
 
 
 def _meta_errors(meta: dict) -> list[str]:

@@ -8,24 +8,24 @@ is the frame, FRAME_S long (`handle_frame` the same on a rom.handle Handle, for 
 Frame and state layout: rom/features.py.
 
 A POD-ECSW artifact (`ground_rom_from_pod_artifact`) puts the reduced wire (rom/pod/arresting_gear.py)
-in the lumped arresting gear's place, behind one seam (arresting_gear_engage, arresting_gear_step);
-its arrest net is a net of no size, and its hook stress is the lumped hook's (rom/lumped/hook_stress.py:
-the full-order hook's beams under the lumped hook's loads and motion).
+in the lumped arresting gear's place, behind one seam (arresting_gear_engage, arresting_gear_step).
 
 The gears are the full-order gears stepped on their own (rom/lumped/landing_gear.py; the
 artifact's gear nets, NeuralLandingGears, with neural_gears), behind the seam landing_gears_frame. The arrest's loads are physics too: the lumped arresting
 gear (rom/lumped/arresting_gear.py) pulls on the throat of the lumped hook (rom/lumped/hook.py),
 which swings about its pivot under that pull, its hold-down damper and the deck, and passes the
-loads to the airframe. The wire is caught where the throat of the hook at its deployed angle
-crosses the wire's line no higher above the deck than the pendant (the rigid deployed hook at or
-into the deck: its point is on the deck); a wire crossed higher is flown over. The arrest net runs
-beside them for the hook's stress alone; its wrench is not used. Its features see the wire ahead as
-in training (the full-order rule: the one the throat has not passed by PASSED_WIRE_M, the caught
-one once engaged); further ahead of the wire than any training run started, the distance to it is
-held at that farthest distance.
+loads to the airframe, and its stress is the full-order hook's beams' under those loads and its
+motion (rom/lumped/hook_stress.py). The wire is caught where the throat of the hook at its deployed
+angle crosses the wire's line no higher above the deck than the pendant (the rigid deployed hook at
+or into the deck: its point is on the deck); a wire crossed higher is flown over. The arrest's
+features, checked against the envelope of a neural set's arrest net (it is not run), see the wire
+ahead as in training (the full-order rule: the one the throat has not passed by PASSED_WIRE_M, the
+caught one once engaged); further ahead of the wire than any training run started, the distance to
+it is held at that farthest distance.
 
 Envelope monitor: a net's feature outside the range seen in training (widened by ENVELOPE_MARGIN of
-that range) counts an out-of-envelope frame for its component (the lumped components are the
+that range; the arrest's: a neural set's training range, none for a POD-ECSW set) counts an
+out-of-envelope frame for its component (the lumped components are the
 full-order laws and do not extrapolate: the lumped gears count none); the first one's time and
 feature are kept, so the run can say where it extrapolated.
 """
@@ -55,18 +55,16 @@ from .lumped.landing_gear import (LumpedGearState, LumpedLandingGears, lumped_ge
                                   new_gear_state)
 from .pod.arresting_gear import (POD_ARRAYS, THROAT_FEATURES, PodArrestingGear, PodArrestState, new_pod_state,
                                  pod_arrest_step, pod_arresting_gear_from_arrays, pod_engage, pod_for_setup)
-from .neural.runtime import (NET_ARRAYS, NeuralNet, NeuralScratch, empty_net, net_array_errors, net_from_arrays, net_step,
-                             new_scratch)
+from .neural.runtime import NET_ARRAYS, NeuralNet, net_array_errors, net_from_arrays, net_step, new_scratch
 from .sequences import Geometry
 
 FRAME_S = 1.0e-3  # s, the frame every ground ROM steps at (the nets' training frame)
 PASSED_WIRE_M = 1.0
 ENVELOPE_MARGIN = 0.05
-N_GEAR_OUT, N_ARREST_OUT = len(OUTPUTS["nose"]), len(OUTPUTS["arrest"])
+N_GEAR_OUT = len(OUTPUTS["nose"])
 PAST_WIRE = ARREST_INPUTS.index("past_wire_m")
 TIRE_ROLL = TIRE_PARAMETERS.index("roll_x")
-# The arrest net's output used: the hook's stress.
-NET_HOOK_STRESS = ARREST_DIAGNOSTICS.index("hook_stress_Pa")
+HOOK_STRESS = ARREST_DIAGNOSTICS.index("hook_stress_Pa")
 HOOK_PITCH, POINT_HEIGHT = ARREST_DIAGNOSTICS.index("hook_pitch_rad"), ARREST_DIAGNOSTICS.index("point_height_m")
 # The frame's diagnostics (GroundState.diag): each gear's, then the arrest's.
 DIAGNOSTICS = (*(f"{g}_{d}" for g in GEARS for d in GEAR_DIAGNOSTICS), *ARREST_DIAGNOSTICS)
@@ -90,9 +88,8 @@ class NeuralGearState(NamedTuple):
 
 
 class GroundRom(NamedTuple):
-    """Frozen: the arrest net (of no size in a POD-ECSW set), geometry [m, body frame], wires [m],
-    its envelope, and the lumped components (the gears: lumped, or the nets)."""
-    arrest: NeuralNet
+    """Frozen: geometry [m, body frame], wires [m], the arrest's envelope (a neural set's arrest
+    net's training range), and the lumped components (the gears: lumped, or the nets)."""
     pivot_b: np.ndarray         # (3,)
     throat_b: np.ndarray        # (3,) the throat with the hook at its deployed angle
     wires_x_m: np.ndarray       # (n,)
@@ -103,14 +100,11 @@ class GroundRom(NamedTuple):
     arresting_gear: LumpedArrestingGear | PodArrestingGear
     hook: LumpedHook
     landing_gears: LumpedLandingGears | NeuralLandingGears
-    has_nets: bool              # a neural set's nets (False: a POD-ECSW set; the hook's stress from the lumped hook)
 
 
 class GroundState(NamedTuple):
     """Mutable, preallocated."""
-    scratch: NeuralScratch      # the arrest net's
-    x_arrest: np.ndarray        # (n_arrest_in,)
-    y_arrest: np.ndarray        # (n_arrest_out,)
+    x_arrest: np.ndarray        # (n_arrest_in,) the arrest's features (for the envelope monitor)
     wrench: np.ndarray          # (6,) on the airframe: force [N], moment about the CG [N m], frame
     component_wrench: np.ndarray  # (4, 6) per COMPONENTS, frame
     diag: np.ndarray            # DIAGNOSTICS
@@ -154,15 +148,15 @@ def ground_rom_from_artifact(art: Artifact, setup, neural_gears: bool = False) -
         geo = Geometry.from_meta(art.meta["geometry"])
     except (KeyError, TypeError, ValueError) as exc:
         raise ArtifactError(f"{art.path}: meta 'geometry' missing or malformed ({exc})") from None
-    nets = {rom: net_from_arrays(art.components[rom]) for rom in ROMS}
     env = {rom: _envelope(art.components[rom]) for rom in ROMS}
-    gears = (NeuralLandingGears(nets["nose"], nets["main"], np.array([geo.gear_points_b[g] for g in GEARS], float),
+    gears = (NeuralLandingGears(net_from_arrays(art.components["nose"]), net_from_arrays(art.components["main"]),
+                                np.array([geo.gear_points_b[g] for g in GEARS], float),
                                 np.array([env["nose"][0], env["main"][0]]), np.array([env["nose"][1], env["main"][1]]))
              if neural_gears else _landing_gears(setup))
-    return GroundRom(nets["arrest"], np.array(geo.pivot_b, float),
+    return GroundRom(np.array(geo.pivot_b, float),
                      np.array(geo.throat_b, float), np.array(geo.wires_x_m, float), geo.sheave_half_span_m,
                      env["arrest"][0], env["arrest"][1], float(art.components["arrest"]["x_min"][PAST_WIRE]),
-                     _arresting_gear(setup), _hook(setup), gears, True)
+                     _arresting_gear(setup), _hook(setup), gears)
 
 
 _BUILT: dict[tuple, object] = {}  # (builder, its configuration) -> a lumped component
@@ -210,7 +204,7 @@ def for_case(model: GroundRom, setup, yaw0_rad: float) -> GroundRom:
 def ground_rom_from_pod_artifact(art: Artifact, setup) -> GroundRom:
     """The runtime model of a POD-ECSW artifact (ArtifactError when it does not fit the setup): the
     reduced wire as the arresting gear, with the lumped hook and landing gears of the full-order
-    setup; no nets (an arrest net of no size, run for nothing): the hook's stress is the lumped hook's."""
+    setup; no nets (and no envelope for the arrest's features)."""
     arrays = art.components.get("arresting_gear")
     if arrays is None:
         raise ArtifactError(f"{art.path}: no 'arresting_gear' component (a POD-ECSW set reduces the arresting gear)")
@@ -223,10 +217,9 @@ def ground_rom_from_pod_artifact(art: Artifact, setup) -> GroundRom:
     except (KeyError, TypeError, ValueError) as exc:
         raise ArtifactError(f"{art.path}: {exc}") from None
     n_arrest = len(ARREST_INPUTS)
-    return GroundRom(empty_net(n_arrest, len(OUTPUTS["arrest"])), np.array(geo.pivot_b, float),
-                     np.array(geo.throat_b, float), np.array(geo.wires_x_m, float), geo.sheave_half_span_m,
-                     np.full(n_arrest, -np.inf), np.full(n_arrest, np.inf), -np.inf, gear, _hook(setup),
-                     _landing_gears(setup), False)
+    return GroundRom(np.array(geo.pivot_b, float), np.array(geo.throat_b, float), np.array(geo.wires_x_m, float),
+                     geo.sheave_half_span_m, np.full(n_arrest, -np.inf), np.full(n_arrest, np.inf), -np.inf, gear,
+                     _hook(setup), _landing_gears(setup))
 
 
 def ground_rom_of(art: Artifact, setup, neural_gears: bool = False) -> GroundRom:
@@ -250,7 +243,7 @@ def new_ground_state(model: GroundRom, yaw0_rad: float, weight_setting_kg: float
     lg = model.landing_gears
     gears = (NeuralGearState(tuple(new_scratch(n) for n in (lg.nose, lg.main, lg.main)), np.zeros(len(GEAR_INPUTS)),
                              np.zeros(N_GEAR_OUT)) if isinstance(lg, NeuralLandingGears) else new_gear_state())
-    return GroundState(new_scratch(model.arrest), np.zeros(len(ARREST_INPUTS)), np.zeros(N_ARREST_OUT), np.zeros(6),
+    return GroundState(np.zeros(len(ARREST_INPUTS)), np.zeros(6),
                        np.zeros((4, 6)), np.zeros(len(DIAGNOSTICS)), np.full(1, -2, np.int64), np.full(1, -1, np.int64),
                        np.zeros(1, np.int64), np.zeros(6), np.zeros(3), new_hook_state(model.hook), gear,
                        gears, np.array([yaw0_rad]),
@@ -445,6 +438,7 @@ def _arrest_frame(hook_m, hook_s, gear_m, gear_s, x, r, f, cw, d):
     d[base + 3], d[base + 4] = gear_s.purchase[0], gear_s.purchase[1]
     d[base + 5] = gear_s.crosshead[0]
     d[base + HOOK_PITCH] = hook_s.angle[0] - hook_m.deployed_rad  # negative: swung up
+    d[base + HOOK_STRESS] = lumped_hook_stress_Pa(hook_m, hook_s, r, f)
     d[base + POINT_HEIGHT] = -hook_s.point[2]
 
 
@@ -462,9 +456,9 @@ def ground_frame(model, st, t, x, r):
     hook_m, hook_s, gear_m, gear_s, wires = model.hook, st.hook, model.arresting_gear, st.gear, model.wires_x_m
     gears_m, gears_s, throat, cw, d = model.landing_gears, st.gears, st.throat, st.component_wrench, st.diag
     throat_b, wire, next_wire, engaged = model.throat_b, st.wire, st.next_wire, st.engaged
-    xa, ya, scratch, arrest = st.x_arrest, st.y_arrest, st.scratch, model.arrest
+    xa = st.x_arrest
     outside, first_t, first_feature = st.outside, st.first_outside_t, st.first_outside_feature
-    yaw0, has_nets, w, pull = st.yaw0[0], model.has_nets, st.wrench, st.hook_force
+    yaw0, w, pull = st.yaw0[0], st.wrench, st.hook_force
     arrest_lo, arrest_hi, past_wire_floor_m = model.arrest_lo, model.arrest_hi, model.past_wire_floor_m
     pivot_b, half_span_m, setting_kg = model.pivot_b, model.sheave_half_span_m, st.weight_setting_kg[0]
     throat[0], throat[1], throat[2], throat[3], throat[4], throat[5] = _point(x, r, throat_b)
@@ -482,11 +476,7 @@ def ground_frame(model, st, t, x, r):
     arrest_features(x, r, pivot_b, throat_b, yaw0, x_wire, half_span_m, setting_kg, xa)
     xa[PAST_WIRE] = max(xa[PAST_WIRE], past_wire_floor_m)
     _check_envelope(outside, first_t, first_feature, 3, t, xa, arrest_lo, arrest_hi)
-    net_step(arrest, scratch, xa, ya)
     _arrest_frame(hook_m, hook_s, gear_m, gear_s, x, r, pull, cw, d)
-    # The hook's stress: the arrest net's in a neural set, else from the lumped hook's loads and motion.
-    d[3 * (N_GEAR_OUT - 6) + NET_HOOK_STRESS] = (ya[6 + NET_HOOK_STRESS] if has_nets
-                                                 else lumped_hook_stress_Pa(hook_m, hook_s, r, pull))
     for i in range(6):
         w[i] = cw[0, i] + cw[1, i] + cw[2, i] + cw[3, i]
 

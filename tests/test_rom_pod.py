@@ -21,8 +21,8 @@ from fullorder.solver import Solver
 from hil.config import load_config
 from hil.scenario.arrest import arrest_setup
 from hil.training import rom_geometry
-from rom.pod.arresting_gear import (new_pod_state, pod_arrest_step, pod_arresting_gear_from_arrays, pod_components,
-                                    pod_engage)
+from rom.pod.arresting_gear import (PodArrestingGear, new_pod_state, pod_arrest_step, pod_arresting_gear_from_arrays,
+                                    pod_components, pod_engage)
 from rom.pod.basis import pod_basis
 from rom.pod.ecsw import ecsw_weights, projected_element_forces
 from rom.pod.reduced import full_displacement, initialize_reduced, new_reduced_state, reduced_model, reduced_run
@@ -343,7 +343,8 @@ def test_a_pod_artifact_that_does_not_fit_the_wire_model_is_refused(pod_gear):
 
     _, arrays, _ = pod_gear
     setup, meta = arrest_setup(load_config()), {"geometry": rom_geometry(load_config()).to_meta()}
-    assert ground_rom_from_pod_artifact(Artifact("pod", {"arresting_gear": arrays}, meta, "ok.h5"), setup).has_nets is False
+    assert isinstance(ground_rom_from_pod_artifact(Artifact("pod", {"arresting_gear": arrays}, meta, "ok.h5"),
+                                                   setup).arresting_gear, PodArrestingGear)
     bad = {"basis": {**arrays, "basis": arrays["basis"][:-3]},
            "bars_elements": {**arrays, "bars_elements": arrays["bars_elements"] + 1000},
            "x_min": {**arrays, "x_min": arrays["x_min"][:2]}}

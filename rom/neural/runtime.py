@@ -81,14 +81,6 @@ def net_from_arrays(arrays: dict) -> NeuralNet:
                      c(a["x_std"], np.float64), c(a["y_mean"], np.float64), c(a["y_std"], np.float64))
 
 
-def empty_net(n_in: int, n_out: int) -> NeuralNet:
-    """A net of no latent state and no head: outputs the mean (a ROM set without nets, typed as one)."""
-    z = {"w_ih": np.zeros((0, n_in)), "w_hh": np.zeros((0, 0)), "b_ih": np.zeros(0), "b_hh": np.zeros(0),
-         "w1": np.zeros((0, n_in)), "b1": np.zeros(0), "w2": np.zeros((n_out, 0)), "b2": np.zeros(n_out),
-         "x_mean": np.zeros(n_in), "x_std": np.ones(n_in), "y_mean": np.zeros(n_out), "y_std": np.ones(n_out)}
-    return net_from_arrays(z)
-
-
 def new_scratch(net: NeuralNet) -> NeuralScratch:
     hidden = net.wt_hh.shape[0]
     f = net.wt_hh.dtype  # the weights' precision (float32 from net_from_arrays)
