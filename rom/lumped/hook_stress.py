@@ -8,9 +8,10 @@ beyond it. The Y-frame (two legs from the pivot lugs to the yoke) is redundant: 
 the linear static response of the full-order beams (stiffness J^T K_l J of the beam law at the
 deployed hook) to the yoke's load and the legs' nodes' loads, the lugs held as the full-order
 revolute joints hold them (penalty springs: their give, 0.8 mm at 800 kN, is about the legs' own
-stretch, and sets how the legs share a lateral load). Their rotation about the pivot axis carries the hold-down's moment: the loads above
-leave that moment unbalanced when the hook's pitch acceleration is the lumped hook's, and a soft
-spring at each lug takes it, half each, as the two equal hold-down dampers of the full-order hook.
+stretch, and sets how the legs share a lateral load). Their rotation about the pivot axis carries
+the hold-down's moment: the loads above leave that moment unbalanced when the hook's pitch
+acceleration is the lumped hook's, and a soft spring at each lug takes it, half each, as the two
+equal hold-down dampers of the full-order hook.
 During the hook's upswing after a catch that moment (the damper's, at 5-10 rad/s) bends the legs at
 the lugs: the full-order hook's stress peaks there then (paper 3.3: the Y-frame's high-stress area
 during the upward swing).
@@ -31,7 +32,8 @@ from fullorder.elements.beam import _global_force, _local_force, _stress
 from fullorder.model import BeamSet
 
 N_YOKE_LOADS = 6  # the yoke's force and moment, hook basis
-LUG_SPRING_N_M_RAD = 1.0e3  # the lugs' soft spring about the pivot axis (any small value: it only takes the hold-down's moment)
+# The lugs' soft spring about the pivot axis (any small value: it only takes the hold-down's moment).
+LUG_SPRING_N_M_RAD = 1.0e3
 
 
 class HookStress(NamedTuple):
