@@ -438,7 +438,7 @@ def _arrest_frame(hook_m, hook_s, gear_m, gear_s, x, r, f, cw, d):
     d[base + 3], d[base + 4] = gear_s.purchase[0], gear_s.purchase[1]
     d[base + 5] = gear_s.crosshead[0]
     d[base + HOOK_PITCH] = hook_s.angle[0] - hook_m.deployed_rad  # negative: swung up
-    d[base + HOOK_STRESS] = lumped_hook_stress_Pa(hook_m, hook_s, r, f)
+    d[base + HOOK_STRESS] = lumped_hook_stress_Pa(hook_m, hook_s)
     d[base + POINT_HEIGHT] = -hook_s.point[2]
 
 

@@ -336,7 +336,7 @@ def _hook_on_a_full_order_path(cond: dict) -> dict:
     diagnostics and wrench, the lumped swing, wrench and stress."""
     from hil.datagen.cases import run_case
     from hil.scenario.arrest import arrest_setup
-    from rom.lumped.hook import hook_throat, lumped_hook, lumped_hook_step, lumped_hook_stress_Pa, new_hook_state
+    from rom.lumped.hook import hook_throat, lumped_hook, new_hook_state
 
     settings = {"time_limit_s": 0.8, "sample_interval_s": FRAME_S, "snapshot_interval_s": 0.01,
                 "touchdown_lead_m": 4.0}
@@ -355,7 +355,7 @@ def _hook_on_a_full_order_path(cond: dict) -> dict:
         xk, rk, pk = np.ascontiguousarray(x[k - 1]), np.ascontiguousarray(r[k - 1]), np.ascontiguousarray(pull[k])
         hook_throat(m, st, xk, rk)
         lumped_hook_step(m, st, xk, rk, pk, t[k] - t[k - 1])
-        swing[k], lumped[k], stress[k] = st.angle[2], st.wrench, lumped_hook_stress_Pa(m, st, rk, pk)
+        swing[k], lumped[k], stress[k] = st.angle[2], st.wrench, lumped_hook_stress_Pa(m, st)
     column = {c: diag[:, i] for i, c in enumerate(columns)}
     return {"t": t, "fom": column, "fom_wrench": wrench, "swing": swing, "wrench": lumped, "stress_Pa": stress}
 
@@ -411,7 +411,7 @@ def test_the_lumped_hooks_stress_follows_the_full_order_hook_through_its_upswing
 def _hook_frames_and_stress(m, st, x, r, pull, n, out):
     for k in range(n):
         lumped_hook_step(m, st, x, r, pull, FRAME_S)
-        out[k % out.size] = lumped_hook_stress_Pa(m, st, r, pull)
+        out[k % out.size] = lumped_hook_stress_Pa(m, st)
 
 
 def test_the_lumped_hook_and_its_stress_allocate_nothing_in_steady_state():

@@ -76,7 +76,7 @@ def _hook_and_stress(m, st, ts, xs, rs):
     for k in range(ts.shape[0]):
         hook_throat(m.hook, st.hook, xs[k], rs[k])
         lumped_hook_step(m.hook, st.hook, xs[k], rs[k], st.hook_force, FRAME_S)
-        st.diag[0] = lumped_hook_stress_Pa(m.hook, st.hook, rs[k], st.hook_force)
+        st.diag[0] = lumped_hook_stress_Pa(m.hook, st.hook)
 
 
 @njit(cache=True, error_model="numpy")

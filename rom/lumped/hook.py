@@ -30,7 +30,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .hook_stress import HookStress, HookStressWork, hook_stress_Pa, hook_stress_model, new_hook_stress_work
+from .hook_stress import (N_STRESS_INPUTS, HookStress, HookStressWork, hook_stress_Pa, hook_stress_model,
+                          new_hook_stress_work)
 
 SUBSTEP_S = 1.0e-4
 
@@ -70,8 +71,8 @@ class LumpedHookState(NamedTuple):
     point: np.ndarray      # (6,) the point's
     wrench: np.ndarray     # (6,) on the airframe, frame: force [N], moment about the CG [N m]; frame mean
     deck_N: np.ndarray     # (1,) the deck's normal force on the point, frame mean
-    motion: np.ndarray     # (9,) over the frame: theta, its rate and acceleration, psi, its rate and
-                           # acceleration [rad, rad/s, rad/s^2]; the deck's mean force on the point [N, body]
+    stress_inputs: np.ndarray  # (N_STRESS_INPUTS,) the last step's, for hook_stress.py: its swings and
+                               # loads (body frame; the deck's force the step's mean)
     stress_work: HookStressWork
 
 
@@ -115,7 +116,7 @@ def lumped_hook(setup) -> LumpedHook:
 
 def new_hook_state(m: LumpedHook) -> LumpedHookState:
     return LumpedHookState(np.array([m.deployed_rad, 0.0, 0.0, 0.0]), np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(1),
-                           np.zeros(9), new_hook_stress_work(m.stress))
+                           np.zeros(N_STRESS_INPUTS), new_hook_stress_work(m.stress))
 
 
 @njit(cache=True, inline="always")
@@ -141,9 +142,9 @@ def _hook_point(m, x, r, theta, rate, cos_psi, sin_psi, psi_rate, length, tau, o
 @njit(cache=True, inline="always")
 def lumped_hook_step(m, st, x, r, pull, dt):
     """Advance the hook by dt [s] on the airframe x (13) with attitude r (body -> frame) under the
-    cables' pull (3,) [N, frame] on the throat: st.wrench, st.deck_N (frame means), st.point at the
-    step's end, and st.throat with the step's end angles on the airframe as given (what the trap
-    logs; hook_throat places it for the next frame)."""
+    cables' pull (3,) [N, frame] on the throat: st.wrench, st.deck_N (frame means), st.stress_inputs,
+    st.point at the step's end, and st.throat with the step's end angles on the airframe as given
+    (what the trap logs; hook_throat places it for the next frame)."""
     # The pull and gravity in the body frame (the pull held over the step).
     px = r[0, 0] * pull[0] + r[1, 0] * pull[1] + r[2, 0] * pull[2]
     py = r[0, 1] * pull[0] + r[1, 1] * pull[1] + r[2, 1] * pull[2]
@@ -198,12 +199,13 @@ def lumped_hook_step(m, st, x, r, pull, dt):
     # The centring spring's reaction: -centring about the hinge's axis (s, 0, c) (psi turns about minus it).
     for i in range(3):
         w[3 + i] -= (r[i, 0] * s0 + r[i, 2] * c0) * centring
-    # The frame's motion and the deck's mean force (in w so far), for the stress.
-    mo = st.motion
-    mo[0], mo[1], mo[2] = 0.5 * (th0 + th), (th - th0) / dt, (om - om0) / dt
-    mo[3], mo[4], mo[5] = psi, psi_rate, ps / m.swing_inertia_kg_m2
+    # The step's swings and loads for the stress (the deck's mean force: in w so far).
+    si = st.stress_inputs
+    si[0], si[1], si[2] = 0.5 * (th0 + th), (th - th0) / dt, (om - om0) / dt
+    si[3], si[4], si[5] = psi, psi_rate, ps / m.swing_inertia_kg_m2
+    si[6], si[7], si[8], si[12], si[13], si[14] = px, py, pz, gx, gy, gz
     for i in range(3):
-        mo[6 + i] = r[0, i] * w[0] + r[1, i] * w[1] + r[2, i] * w[2]
+        si[9 + i] = r[0, i] * w[0] + r[1, i] * w[1] + r[2, i] * w[2]
     psi_rate += dt * ps / m.swing_inertia_kg_m2
     psi += dt * psi_rate
     st.angle[0], st.angle[1], st.angle[2], st.angle[3] = th, om, psi, psi_rate
@@ -227,16 +229,10 @@ def lumped_hook_step(m, st, x, r, pull, dt):
 
 
 @njit(cache=True, inline="always")
-def lumped_hook_stress_Pa(m, st, r, pull):
-    """The hook's largest stress [Pa] (hook_stress.py) over the last step: its motion, the deck's force
-    and the cables' pull (3,) [N, frame] on the airframe with attitude r."""
-    mo = st.motion
-    px = r[0, 0] * pull[0] + r[1, 0] * pull[1] + r[2, 0] * pull[2]
-    py = r[0, 1] * pull[0] + r[1, 1] * pull[1] + r[2, 1] * pull[2]
-    pz = r[0, 2] * pull[0] + r[1, 2] * pull[1] + r[2, 2] * pull[2]
-    g = m.gravity_mps2
-    return hook_stress_Pa(m.stress, st.stress_work, mo[0], mo[1], mo[2], mo[3], mo[4], mo[5], px, py, pz, mo[6], mo[7],
-                          mo[8], r[2, 0] * g, r[2, 1] * g, r[2, 2] * g)
+def lumped_hook_stress_Pa(m, st):
+    """The hook's largest stress [Pa] (hook_stress.py) over its last step, under that step's swings
+    and loads."""
+    return hook_stress_Pa(m.stress, st.stress_work, st.stress_inputs)
 
 
 @njit(cache=True, inline="always")

@@ -32,6 +32,7 @@ from fullorder.elements.beam import _global_force, _local_force, _stress
 from fullorder.model import BeamSet
 
 N_YOKE_LOADS = 6  # the yoke's force and moment, hook basis
+N_STRESS_INPUTS = 15  # hook_stress_Pa's inputs: the swings (6), the pull, the deck's force, gravity (3 each)
 # The lugs' soft spring about the pivot axis (any small value: it only takes the hold-down's moment).
 LUG_SPRING_N_M_RAD = 1.0e3
 
@@ -94,7 +95,6 @@ def hook_stress_model(built, hook_parts, pivot_b: np.ndarray, deployed_rad: floa
     w, vec, q, force, jac = np.zeros((12, 3, 3)), np.zeros(40), np.zeros(12), np.zeros(12), np.zeros((7, 12))
     eye = np.eye(3)
     for k in range(n_y):
-        unit[:] = 0.0
         for col in range(7):
             unit[:] = 0.0
             unit[col] = 1.0
@@ -142,11 +142,14 @@ def new_hook_stress_work(ms: HookStress) -> HookStressWork:
 
 
 @njit(cache=True, inline="always")
-def hook_stress_Pa(ms, wk, theta, rate, accel, psi, psi_rate, psi_accel, px, py, pz, dx, dy, dz, gx, gy, gz):
-    """The largest von Mises stress [Pa] at the hook's beams' ends: the hook at theta [rad] swinging
-    at rate [rad/s] with acceleration accel [rad/s^2] (relative to the airframe), the shank swung by
-    psi [rad] at psi_rate, psi_accel; the cables' pull on the throat (px, py, pz) [N], the deck's
-    force on the point (dx, dy, dz) [N] and gravity (gx, gy, gz) [m/s^2], body frame."""
+def hook_stress_Pa(ms, wk, inputs):
+    """The largest von Mises stress [Pa] at the hook's beams' ends. inputs (N_STRESS_INPUTS,): the
+    hook's angle theta [rad], its rate [rad/s] and acceleration [rad/s^2] (relative to the
+    airframe); the shank's swing psi, its rate and acceleration; the cables' pull on the throat [N],
+    the deck's force on the point [N] and gravity [m/s^2], each (3,) in the body frame."""
+    theta, rate, accel, psi, psi_rate, psi_accel = inputs[0], inputs[1], inputs[2], inputs[3], inputs[4], inputs[5]
+    px, py, pz, dx, dy, dz = inputs[6], inputs[7], inputs[8], inputs[9], inputs[10], inputs[11]
+    gx, gy, gz = inputs[12], inputs[13], inputs[14]
     c, s = math.cos(theta), math.sin(theta)
     # Hook basis components (h, n, y) of the body-frame vectors.
     ph, pn = -c * px + s * pz, s * px + c * pz
