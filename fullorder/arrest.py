@@ -30,6 +30,7 @@ from scipy.spatial.transform import Rotation
 from .components.arresting_gear import ArrestingGearParts, add_arresting_gear
 from .components.hook import HookParts, add_hook, add_throat_contact
 from .components.landing_gear import LandingGearParts, add_landing_gear
+from .elements.beam import max_stress_Pa
 from .elements.rotation import rot_log
 from .integrators.generalized_alpha import generalized_alpha, hht, newmark
 from .interface import InterfaceProbe
@@ -85,6 +86,8 @@ class ArrestResult:
     snapshots: list = field(default_factory=list, repr=False)  # SnapshotSegment, if asked for
     lines: np.ndarray | None = field(default=None, repr=False)  # the ROM backend: the cables' state per log row
                                                                 # (rom.runtime.arresting_gear_line)
+    hook_stress_inputs: np.ndarray | None = field(default=None, repr=False)  # the ROM backend: the lumped hook's
+                                                # stress inputs per log row (rom.lumped.hook_stress.hook_end_forces)
 
 
 ELEMENT_OUTPUTS = ("bar_force", "spring_force", "contact_force", "segment_force", "sheave_force", "strut_out",
@@ -517,21 +520,31 @@ def _butterworth(cutoff: float) -> tuple:
 
 
 def lowpass(x: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
-    """Zero-phase 4th-order Butterworth low-pass (the rigid-body response, as loads reports quote it)."""
+    """Zero-phase 4th-order Butterworth low-pass along x's first axis, sampled every dt [s] (the
+    rigid-body response, as loads reports quote it)."""
     from scipy.signal import filtfilt
-    if x.size < 16:
+    if x.shape[0] < 16:
         return x
     bb, aa = _butterworth(cutoff_hz * 2.0 * dt)
-    return filtfilt(bb, aa, x)
+    return filtfilt(bb, aa, x, axis=0)
 
 
 ACCEL_CUTOFF_HZ = 10.0
 
 
 def peak_stress_10hz_MPa(stress_Pa: np.ndarray, dt: float) -> float:
-    """The largest hook stress [MPa] of a history sampled every dt [s], low-passed at ACCEL_CUTOFF_HZ
-    (the quasi-static stress, without the hook's ringing)."""
+    """The largest hook stress [MPa] of a history sampled every dt [s], low-passed at ACCEL_CUTOFF_HZ.
+    The stress law takes |N| and |M|, so a ringing hook's low-passed stress keeps the mean of its
+    rectified ringing: quasi_static_stress_MPa is the stress of the low-passed loads."""
     return float(lowpass(stress_Pa, dt, ACCEL_CUTOFF_HZ).max() / 1e6)
+
+
+def quasi_static_stress_MPa(beams, end_forces: np.ndarray, dt: float) -> float:
+    """The largest stress [MPa] of the hook's beams (a BeamSet) under their local end forces
+    end_forces (n, n_beams, 7) [N, N m] sampled every dt [s], each low-passed at ACCEL_CUTOFF_HZ
+    first (zero phase): the stress of the quasi-static loads, the hook's ringing filtered out before
+    the stress law rectifies it."""
+    return float(max_stress_Pa(beams, np.ascontiguousarray(lowpass(end_forces, dt, ACCEL_CUTOFF_HZ))) / 1e6)
 
 
 def arrest_summary(log, t_engage, x_engage, v_engage, t_stop, outcome, wall, dofs) -> dict:

@@ -484,8 +484,9 @@ def _validation_text(rep: dict) -> str:
     for key, label in (("peak_hook_load_err", "peak hook load"), ("peak_hook_load_10hz_err", "peak hook load, 10 Hz"),
                        ("stopping_distance_err", "stopping distance"), ("hook_load_nrmse", "hook-load NRMSE"),
                        ("gear_peak_err", "gear peaks"), ("hook_stress_err", "hook stress"),
-                       ("hook_stress_10hz_err", "hook stress, 10 Hz")):
-        rows.append(f"  {label:24s} {pct(w[key]):>10s} / {pct(m[key])}")
+                       ("hook_stress_10hz_err", "hook stress, 10 Hz"),
+                       ("hook_stress_quasi_static_err", "hook stress, quasi-static")):
+        rows.append(f"  {label:26s} {pct(w.get(key)):>10s} / {pct(m.get(key))}")  # older records lack the last
     rows.append(f"  diverged: {w['diverged']}")
     for x in rep["excluded"]:
         rows.append(f"  left out {x['run_id']}: {x['reason']} ({x['energy_balance_error']:.3g})")

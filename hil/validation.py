@@ -4,8 +4,11 @@ with the ROM backend from the same threshold conditions, compared with the store
 Errors per case (fractions): peak hook load (raw, and the 10 Hz low-passed peak loads reports
 quote), stopping distance, the hook-load history's RMS difference over the full-order run from
 engagement to stop (normalised by its peak), the worst of the three gears' peak tire loads, and the
-peak hook stress (raw, and low-passed at 10 Hz: the full-order hook rings at hundreds of hertz and
-its raw peaks are one-sample spikes of that ringing). A case diverges when the ROM run goes
+peak hook stress: raw; low-passed at 10 Hz (the full-order hook rings at hundreds of hertz and its
+raw peaks are one-sample spikes of that ringing); and quasi-static, the stress of the hook's beams'
+end forces low-passed at 10 Hz (fullorder.arrest.quasi_static_stress_MPa: the full-order model's
+from its snapshots, the ROM's from its hook's stress inputs), since the stress law rectifies the
+ringing, whose mean then stays in the low-passed stress. A case diverges when the ROM run goes
 non-finite or does not stop where the full-order one did. The speed-up is measured in the same run:
 the full-order trap (partitioned, as the ROM flies; warmed up first, as `tailhook bench rom` does,
 so that compiling its kernels is not counted) and the ROM trap of the same case, wall clock on this
@@ -20,8 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
-from fullorder.arrest import COL, peak_stress_10hz_MPa
+from fullorder.arrest import COL, peak_stress_10hz_MPa, quasi_static_stress_MPa
 from rom.dataset import SUSPECT_ENERGY_ERROR, DatasetError, is_suspect, load_manifest, read_run, run_file
+from rom.lumped.hook_stress import hook_end_forces_history, new_hook_stress_work
 
 from .config import Config
 from .datagen.cases import landing_config
@@ -30,10 +34,42 @@ from .scenario.arrest import handover_at_threshold, run_trap
 from .scenario.rom_trap import run_trap_rom
 
 METRICS = ("peak_hook_load_err", "peak_hook_load_10hz_err", "stopping_distance_err", "hook_load_nrmse",
-           "gear_peak_err", "hook_stress_err", "hook_stress_10hz_err")
+           "gear_peak_err", "hook_stress_err", "hook_stress_10hz_err", "hook_stress_quasi_static_err")
 ROM_REPEATS = 3  # timed ROM runs of a case for the speed-up
 SLOW_ROM_S = 10.0  # s: a ROM trap this slow is timed once
 GEAR_PEAKS = ("peak_nlg_kN", "peak_mlg_left_kN", "peak_mlg_right_kN")
+STRESS_PEAKS = ("max_hook_stress_MPa", "max_hook_stress_10hz_MPa", "max_hook_stress_quasi_static_MPa")
+
+
+def fullorder_quasi_static_stress_MPa(arr: dict, beams) -> float | None:
+    """The full-order run's quasi-static hook stress [MPa] (quasi_static_stress_MPa) from its stored
+    snapshots' beam end forces (arr: rom.dataset.read_run's arrays; beams: the hook's BeamSet), the
+    segments' samples put on one uniform grid; None for a run stored without them."""
+    groups = sorted({k.split("/")[1] for k in arr if k.startswith("snapshots/") and k.endswith("/beam_force")}, key=int)
+    if not groups:
+        return None
+    t = np.concatenate([arr[f"snapshots/{g}/t_s"] for g in groups])
+    forces = np.concatenate([arr[f"snapshots/{g}/beam_force"] for g in groups])
+    if forces.shape[1:] != (beams.length.size, 7):
+        raise DatasetError(f"snapshots hold {forces.shape[1]} beams' end forces, and the hook has {beams.length.size}: "
+                           "not this hook's run")
+    t, first = np.unique(t, return_index=True)
+    if t.size < 2:
+        return None
+    dt = float(np.median(np.diff(t)))
+    grid = np.arange(t[0], t[-1] + 0.5 * dt, dt)
+    flat = forces[first].reshape(t.size, -1)
+    uniform = np.stack([np.interp(grid, t, flat[:, c]) for c in range(flat.shape[1])], axis=1)
+    return quasi_static_stress_MPa(beams, uniform.reshape(grid.size, *forces.shape[1:]), dt)
+
+
+def rom_quasi_static_stress_MPa(rom, res) -> float:
+    """The ROM trap's quasi-static hook stress [MPa]: its lumped hook's beam end forces recomputed from
+    the stress inputs it logged (res: run_trap_rom's result)."""
+    ms, inputs = rom.hook.stress, res.hook_stress_inputs
+    ends = np.zeros((inputs.shape[0], ms.beams.length.size, 7))
+    hook_end_forces_history(ms, new_hook_stress_work(ms), np.ascontiguousarray(inputs), ends)
+    return quasi_static_stress_MPa(ms.beams, ends, float(np.median(np.diff(res.log[:, COL["t_s"]]))))
 
 
 def _rel(a, b) -> float | None:
@@ -62,6 +98,8 @@ def case_errors(rom: dict, rom_log: np.ndarray, fom: dict, fom_t: np.ndarray, fo
         gear_peak_err=max(_rel(rom[k], fom[k]) for k in GEAR_PEAKS),
         hook_stress_err=_rel(rom["max_hook_stress_MPa"], fom["max_hook_stress_MPa"]),
         hook_stress_10hz_err=_rel(rom["max_hook_stress_10hz_MPa"], fom["max_hook_stress_10hz_MPa"]),
+        hook_stress_quasi_static_err=None if fom.get("max_hook_stress_quasi_static_MPa") is None else
+        _rel(rom["max_hook_stress_quasi_static_MPa"], fom["max_hook_stress_quasi_static_MPa"]),
     )
     return out
 
@@ -113,15 +151,15 @@ def validate_rom(cfg: Config, rom, data_dir, fullorder_cases: int = 1, progress=
         diag, cols = arr["diagnostics"], arr["diagnostics:columns"]
         # From the stored history, as the summary takes it (datasets made before the summary had it).
         fom = {**fom, "max_hook_stress_10hz_MPa": peak_stress_10hz_MPa(diag[:, cols.index("hook_stress_Pa")],
-                                                                       float(np.median(np.diff(arr["t_s"]))))}
+                                                                       float(np.median(np.diff(arr["t_s"])))),
+               "max_hook_stress_quasi_static_MPa": fullorder_quasi_static_stress_MPa(arr, rom.hook.stress.beams)}
+        res.summary["max_hook_stress_quasi_static_MPa"] = rom_quasi_static_stress_MPa(rom, res)
         errors = case_errors(res.summary, res.log, fom, arr["t_s"], diag[:, cols.index("hook_load_N")])
         case = {"run_id": rid, "conditions": run["conditions"], "errors": errors,
                 "rom": {k2: res.summary[k2] for k2 in ("outcome", "peak_hook_load_kN", "peak_hook_load_10hz_kN",
-                                                        "stopping_distance_m", "max_hook_stress_MPa",
-                                                        "max_hook_stress_10hz_MPa", *GEAR_PEAKS)},
+                                                        "stopping_distance_m", *STRESS_PEAKS, *GEAR_PEAKS)},
                 "fullorder": {k2: fom[k2] for k2 in ("outcome", "peak_hook_load_kN", "peak_hook_load_10hz_kN",
-                                                      "stopping_distance_m", "max_hook_stress_MPa",
-                                                      "max_hook_stress_10hz_MPa", *GEAR_PEAKS)},
+                                                      "stopping_distance_m", *STRESS_PEAKS, *GEAR_PEAKS)},
                 "envelope_frames_outside": res.summary["envelope"]["frames_outside_total"],
                 "arrest_failed_frames": res.summary["envelope"]["arrest"].get("failed_frames", 0),
                 "rom_wall_s": res.summary["wall_s"],

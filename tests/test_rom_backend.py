@@ -4,6 +4,7 @@ measures on known differences."""
 
 import dataclasses
 import json
+import math
 
 import h5py
 import numpy as np
@@ -127,6 +128,46 @@ def test_validation_errors_measure_known_differences():
     assert not e["diverged"]
     rom["outcome"] = "time limit"
     assert case_errors(rom, rom_log, fom, t, hook)["diverged"]
+
+
+def _one_beam(area_m2=2.5e-3):
+    from fullorder.model import BeamSet
+    one = np.ones(1)
+    return BeamSet(np.zeros((1, 2), np.int64), one, 2e11 * area_m2 * one, one, one, one, np.eye(3)[None],
+                   area_m2 * one, 1e-6 * one, 1e-6 * one, 2e-6 * one, 0.03 * one, 0.03 * one, np.zeros(1, bool))
+
+
+def test_the_quasi_static_stress_filters_out_the_ringing_that_the_low_passed_stress_keeps():
+    """A beam whose axial force rings at 300 Hz about a steady N0, swinging by up to twice N0 (its
+    amplitude rising and falling over a second): low-passed at 10 Hz, its stress |N| / A keeps the
+    rectified ringing's mean, at the largest swing (2 / pi) (sqrt(3) + pi / 6) N0 / A = 1.436 N0 / A;
+    the stress of the low-passed force is N0 / A. The full-order form takes the same
+    forces from snapshots split in segments (a duplicate time at the seam, a short last step)."""
+    from fullorder.arrest import peak_stress_10hz_MPa, quasi_static_stress_MPa
+    from hil.validation import fullorder_quasi_static_stress_MPa
+    from rom.dataset import DatasetError
+
+    beams, n0 = _one_beam(), 2.0e5
+    dt = 1.0e-4
+    t = np.arange(0.0, 1.0, dt)
+    ends = np.zeros((t.size, 1, 7))
+    ends[:, 0, 0] = n0 * (1.0 + 2.0 * np.sin(np.pi * t) ** 2 * np.sin(2.0 * np.pi * 300.0 * t))
+    steady_MPa = n0 / beams.area[0] / 1e6
+    rectified = 2.0 / np.pi * (math.sqrt(3.0) + math.pi / 6.0)
+    assert peak_stress_10hz_MPa(np.abs(ends[:, 0, 0]) / beams.area[0], dt) == \
+        pytest.approx(rectified * steady_MPa, rel=0.02)
+    assert quasi_static_stress_MPa(beams, ends, dt) == pytest.approx(steady_MPa, rel=0.01)
+    # Snapshots: every 1 ms in two segments sharing their seam's time, the last step 0.4 ms.
+    k = np.r_[np.arange(0, 5000, 10), np.arange(4990, t.size, 10), t.size - 1]
+    seam = 500
+    arr = {"snapshots/0/t_s": t[k[:seam]], "snapshots/0/beam_force": ends[k[:seam]],
+           "snapshots/1/t_s": t[k[seam:]], "snapshots/1/beam_force": ends[k[seam:]],
+           "snapshots/1/u": np.zeros((k.size - seam, 3))}
+    assert fullorder_quasi_static_stress_MPa(arr, beams) == pytest.approx(steady_MPa, rel=0.02)
+    assert fullorder_quasi_static_stress_MPa({"t_s": t}, beams) is None
+    with pytest.raises(DatasetError, match="2 beams' end forces, and the hook has 1"):
+        fullorder_quasi_static_stress_MPa({"snapshots/0/t_s": t, "snapshots/0/beam_force": np.zeros((t.size, 2, 7))},
+                                          beams)
 
 
 def test_a_trap_that_blows_up_is_diverged_before_its_numbers_overflow():

@@ -2,7 +2,8 @@
 crosshead, quasi-static equilibrium with the engine and symmetry of a centred pull, no force
 before the throat reaches the wire, the slide through the throat, the pendant's transverse waves
 against the wave equation, and no allocation in steady-state stepping; the landing gears
-against the full-order gears on the same prescribed touchdown; the hook's swing and stress against
+against the full-order gears on the same prescribed touchdown; the struck string's pull at the catch
+against Smith's solution; the hook's swing and stress against
 the full-order hook on the same prescribed airframe path and pull."""
 
 import math
@@ -15,7 +16,8 @@ from scipy.spatial.transform import Rotation
 
 from hil.config import load_config
 from rom.lumped.arresting_gear import (PENDANT_MODES, lumped_arrest_step, lumped_arresting_gear, lumped_engage,
-                                      new_lumped_state, pendant_modes_kick, pendant_modes_step, pendant_shape)
+                                      new_lumped_state, pendant_modes_kick, pendant_modes_step, pendant_shape,
+                                      smith_impact)
 from rom.lumped.hook import lumped_hook_step, lumped_hook_stress_Pa
 
 WIRE_X_M = 67.0
@@ -157,6 +159,47 @@ def test_a_pendant_side_pulled_from_rest_converges_to_the_travelling_kink_of_the
     assert length_err[4] > length_err[PENDANT_MODES] > length_err[16] > length_err[64]
     assert angle_err[64] < 0.02 and length_err[64] < 0.02  # measured 1.4 %, 0.8 %
     assert angle_err[PENDANT_MODES] < 0.08                  # measured 7.1 %
+
+
+def test_the_struck_strings_strain_solves_smiths_relation_and_its_small_strain_limit():
+    m = _model()
+    c = math.sqrt(m.pendant_ea_N / m.pendant_kg_m)
+    for speed in (1.0, 30.0, 60.0, 90.0):
+        tension, sin_a, kink = smith_impact(speed, m.pendant_ea_N, m.pendant_kg_m)
+        e = tension / m.pendant_ea_N
+        assert c * math.sqrt(e * (2.0 * math.sqrt(e * (1.0 + e)) - e)) == pytest.approx(speed, rel=1e-12)
+        assert kink == pytest.approx(c * (math.sqrt(e * (1.0 + e)) - e), rel=1e-12)
+        assert sin_a == pytest.approx(speed / math.hypot(speed, kink), rel=1e-12)
+    e_slow = smith_impact(1.0, m.pendant_ea_N, m.pendant_kg_m)[0] / m.pendant_ea_N
+    assert e_slow == pytest.approx((1.0 / (c * math.sqrt(2.0))) ** (4.0 / 3.0), rel=0.01)
+
+
+def test_a_caught_pendant_pulls_as_a_struck_string_until_its_modes_hold_the_kink():
+    """Caught centred at 60 m/s, each side pulls the throat at once with Smith's tension along the
+    rope turned back from the throat's motion (the pull 2 T sin a against it), where the modes alone
+    ramp up from nothing; once the kink has run a side's shortest mode's half wavelength the pull is
+    the modes' alone."""
+    m, pos, vel = _throat_path(200, 60.0, 0.0, 0.0)
+    st, forces, _, _ = _run(m, pos, vel)
+    first = int(np.argmax(np.linalg.norm(forces, axis=1) > 0.0))
+    expect = np.zeros(3)
+    for side in (-1.0, 1.0):  # the throat is up to a frame's travel past the wire: the chords lean aft
+        chord = pos[first] - np.array([WIRE_X_M, side * m.half_span_m, m.sheave_z_m])
+        chord /= np.linalg.norm(chord)
+        across = vel[first] - (vel[first] @ chord) * chord
+        tension, sin_a, kink = smith_impact(np.linalg.norm(across), m.pendant_ea_N, m.pendant_kg_m)
+        expect -= tension * (math.sqrt(1.0 - sin_a ** 2) * chord + sin_a * across / np.linalg.norm(across))
+    np.testing.assert_allclose(forces[first], expect, rtol=1e-9, atol=1e-9 * np.linalg.norm(expect))
+    tension, sin_a, kink = smith_impact(60.0, m.pendant_ea_N, m.pendant_kg_m)
+    assert forces[first, 0] == pytest.approx(-2.0 * tension * sin_a, rel=0.01)
+    assert np.all(st.pickup == 0.0)  # 200 ms: long handed over
+    handover = int(math.ceil(st.rest[0] / (PENDANT_MODES * kink) / FRAME_S))
+    st, forces, _, _ = _run(m, pos[:first + handover + 2], vel[:first + handover + 2])
+    assert np.all(st.pickup == 0.0)
+    np.testing.assert_allclose(forces[-1], st.tension[0] * st.work[0, 2:5] + st.tension[1] * st.work[1, 2:5],
+                               rtol=1e-12)
+    st, forces, _, _ = _run(m, pos[:first + handover - 2], vel[:first + handover - 2])
+    assert np.all(st.pickup > 0.0)
 
 
 def test_lumped_stepping_allocates_nothing_in_steady_state():

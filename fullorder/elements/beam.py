@@ -111,6 +111,17 @@ def _stress(bm, k, fl):
     return math.sqrt(sig * sig + 3.0 * tau * tau)
 
 
+@njit(cache=True)
+def max_stress_Pa(bm, end_forces):
+    """The largest stress [Pa] of beams bm under local end forces end_forces (n, n_beams, 7) [N, N m]
+    (n samples of every beam's; the stress law above)."""
+    worst = 0.0
+    for i in range(end_forces.shape[0]):
+        for k in range(end_forces.shape[1]):
+            worst = max(worst, _stress(bm, k, end_forces[i, k]))
+    return worst
+
+
 @njit(cache=True, inline="always")
 def _fast_tangent(model, bm, k, di, dj, qv, jac, vec, matrix, ck):
     """ck (J^T K_l J + string geometric stiffness) into matrix (see the module docstring)."""

@@ -16,6 +16,7 @@ from fullorder.arrest import CHANNELS, COL, GEAR_NAMES, ArrestResult, arrest_sum
 from numba import njit
 
 from rom.features import COMPONENTS, euler_angles
+from rom.lumped.hook_stress import N_STRESS_INPUTS
 from rom.runtime import (DIAGNOSTICS, FRAME_S, arresting_gear_line, arresting_gear_line_width, envelope_report, for_case,
                          ground_frame, new_ground_state)
 
@@ -173,10 +174,11 @@ def trap_advance(af, wrench, surfaces, wind, x, thrust, throttle, dt, t, sc):
 
 @njit(cache=True, error_model="numpy")
 def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stride, stop_speed, length_m, log, lines,
-               sc):
+               stress_inputs, sc):
     """The trap, compiled: per frame the ROMs' wrench at the airframe's state, then one RK4 step of
-    the airframe with it; at each log row the cables' state into lines (arresting_gear_line). Returns
-    the log rows written; sc.events holds the outcome and frames."""
+    the airframe with it; at each log row the cables' state into lines (arresting_gear_line) and the
+    hook's stress inputs into stress_inputs (LumpedHookState.stress_inputs). Returns the log rows
+    written; sc.events holds the outcome and frames."""
     rows, outcome = 0, TIME_LIMIT
     sc.events[0] = np.nan
     k = 0
@@ -184,7 +186,7 @@ def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stri
     # per array in it).
     x13, r, ev = sc.x13, sc.r, sc.events
     diag, cw, wrench, engaged, wire = st.diag, st.component_wrench, st.wrench, st.engaged, st.wire
-    hook_angle, throat, pull = st.hook.angle, st.hook.throat, st.hook_force
+    hook_angle, throat, pull, hook_inputs = st.hook.angle, st.hook.throat, st.hook_force, st.hook.stress_inputs
     gear_m, gear_s = rom.arresting_gear, st.gear
     for k in range(n_max + 1):
         t = k * dt
@@ -197,6 +199,7 @@ def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stri
         if k % stride == 0 or done or k == n_max:
             _log_row(log[rows], t, x13, r, diag, cw, wire, engaged, hook_angle, throat, pull)
             arresting_gear_line(gear_m, gear_s, lines[rows])
+            stress_inputs[rows] = hook_inputs
             rows += 1
         if done or k == n_max:
             break
@@ -251,10 +254,12 @@ def run_trap_rom(cfg: Config, handover: Handover, rom, progress=None) -> ArrestR
     stride = max(1, int(round(a["log_interval_s"] / dt)))
     log = np.zeros((n_max // stride + 2, len(CHANNELS)))
     lines = np.zeros((log.shape[0], arresting_gear_line_width(su.rom.arresting_gear)))
+    stress_inputs = np.zeros((log.shape[0], N_STRESS_INPUTS))
     sc = new_trap_scratch()
     wall0 = time.perf_counter()
     rows = _trap_loop(su.rom, su.ground, su.airframe, su.surfaces, su.wind, su.x, su.thrust_N, su.throttle, dt, n_max,
-                      stride, float(a["stop_speed_mps"]), float(cfg.carrier["deck"]["landing_area_length_m"]), log, lines, sc)
+                      stride, float(a["stop_speed_mps"]), float(cfg.carrier["deck"]["landing_area_length_m"]), log, lines,
+                      stress_inputs, sc)
     wall = time.perf_counter() - wall0
     events, st = sc.events, su.ground
     if progress is not None:
@@ -267,4 +272,4 @@ def run_trap_rom(cfg: Config, handover: Handover, rom, progress=None) -> ArrestR
     summary.update(mass_kg=cfg.aircraft["mass"]["mass_kg"], energy_balance_error=None, dofs=None,
                    envelope=envelope_report(st, float(events[0]) if engaged else None, dt), frames=int(events[5]),
                    frame_s=dt)
-    return ArrestResult(summary, log, arrest_setup(cfg), lines=lines[:rows])
+    return ArrestResult(summary, log, arrest_setup(cfg), lines=lines[:rows], hook_stress_inputs=stress_inputs[:rows])

@@ -25,8 +25,13 @@ modes (pendant_modes_step): axially quasi-static (its longitudinal waves cross i
 transversely a taut string whose kinks cross it at sqrt(T / rho), 150-300 m/s, in 0.1-0.2 s, the
 scale of the 10 Hz loads. Caught at rest by a throat at 60 m/s, the rope trails behind the chord
 (pendant_modes_kick) and rings at about 5 Hz; its modes lengthen the side (pendant_shape: more
-stretch) and turn its pull at the throat toward the trailing rope. One model serves every wire of
-a carrier (they share the configuration). Explicit symplectic Euler at SUBSTEP_S for the cables and
+stretch) and turn its pull at the throat toward the trailing rope. Eight modes cannot hold the
+kink in the first milliseconds, when it is shorter than their half wavelengths (L / 8, 2 m): for
+that long each side pulls the throat as a string at rest struck at the throat's speed across it
+(smith_impact, Smith's solution; at 51 m/s its tension is 140 kN and the pull of both sides 90 kN
+from the first millisecond, where the modes' ramps up over 10 ms), handing over to the modes as the
+kink runs L / 8 (_pickup, about 13 ms). One model serves every wire of a carrier (they share the
+configuration). Explicit symplectic Euler at SUBSTEP_S for the cables and
 the crosshead (on the held-out landings' throat paths the 10 Hz hook load is the same from 1e-4 to
 5e-4 s), once a step for the modes; the tensions reported are their means over the frame (a
 tension-only contact resolved at the substep makes the last substep's value a biased sample).
@@ -72,6 +77,7 @@ class LumpedArrestingGear(NamedTuple):
     line_rest_m: np.ndarray    # (n,) m: each node's place along the unfolded below-deck line (purchase_line_m)
     throat_friction: float     # mu of the pendant in the throat (hook.toml contact.cable_friction)
     pendant_kg_m: float        # the pendant's linear density [kg/m], for its transverse waves
+    pendant_ea_N: float        # the pendant's axial stiffness EA [N]
 
 
 class LumpedArrestState(NamedTuple):
@@ -89,6 +95,8 @@ class LumpedArrestState(NamedTuple):
     throat_vel: np.ndarray  # (3,) m/s: the throat's velocity in the last step (the modes take its changes)
     work: np.ndarray       # (2, 10) per side: payout demand [m], its rate [m/s], the rope's direction from the
                            # throat (3), the chord's unit vector sheave -> throat (3), its length [m] and rate [m/s]
+    engaged_s: np.ndarray  # (1,) s since engagement
+    pickup: np.ndarray     # (2,) each side's weight of the struck string's pull (smith_impact), 1 at the catch, then 0
 
 
 CROSSHEAD_GAP_M = 2.0  # the anchor damper's 0.5 m and the 1.5 m dead end, from node n-1 to the crosshead
@@ -127,14 +135,14 @@ def lumped_arresting_gear(gear: dict, throat_friction: float, substep_s: float =
         p["axial_damping_N_s"] / side, pc["axial_stiffness_N"] / bars, pc["axial_damping_N_s"] / bars, mass,
         crosshead_kg, np.array(xs, float), np.array(fs, float),
         np.array(cs, float), np.array(rs, float), ea_l, grid[1:].copy(), force[1:].copy(), c[1:].copy(),
-        float(substep_s), rest, float(throat_friction), float(p["linear_density_kg_m"]))
+        float(substep_s), rest, float(throat_friction), float(p["linear_density_kg_m"]), float(p["axial_stiffness_N"]))
 
 
 def new_lumped_state(m: LumpedArrestingGear) -> LumpedArrestState:
     n = m.mass.shape[0]
     return LumpedArrestState(np.zeros((2, n)), np.zeros((2, n)), np.zeros(2), np.full(1, np.nan), np.zeros(2),
                              np.zeros(2), np.zeros(2), np.zeros(1), np.zeros((2, PENDANT_MODES, 3)),
-                             np.zeros((2, PENDANT_MODES, 3)), np.zeros(3), np.zeros((2, 10)))
+                             np.zeros((2, PENDANT_MODES, 3)), np.zeros(3), np.zeros((2, 10)), np.zeros(1), np.zeros(2))
 
 
 def line_width(m: LumpedArrestingGear) -> int:
@@ -171,6 +179,8 @@ def lumped_engage(m, st, wire_x_m, throat):
     st.modes[:] = 0.0  # the pendant straight and at rest: the throat's velocity comes as a change at the first step
     st.mode_rates[:] = 0.0
     st.throat_vel[:] = 0.0
+    st.engaged_s[0] = 0.0
+    st.pickup[:] = 1.0
 
 
 @njit(cache=True, inline="always")
@@ -272,6 +282,26 @@ def pendant_shape(a, a_rates, chord, length_m, out):
 
 
 @njit(cache=True, inline="always")
+def smith_impact(speed_m_s, ea_N, kg_m):
+    """A string at rest, axial stiffness ea_N [N] and density kg_m [kg/m], struck transversely at
+    speed_m_s [m/s] (Smith's solution, exact until waves come back from its ends): the strain e with
+    V = c sqrt(e (2 sqrt(e (1 + e)) - e)), c = sqrt(EA / rho). Returns its tension [N] (EA e), the sine
+    of the rope's angle at the striker from the string's line, and the kink's speed along it
+    c (sqrt(e (1 + e)) - e) [m/s]."""
+    c = math.sqrt(ea_N / kg_m)
+    v2 = (speed_m_s / c) ** 2
+    e = (0.5 * v2) ** (2.0 / 3.0)  # the small-strain solution, V = c sqrt(2) e^(3/4); then Newton
+    for _ in range(8):
+        r = math.sqrt(e * (1.0 + e))
+        step = (e * (2.0 * r - e) - v2) / (2.0 * r - 2.0 * e + e * (1.0 + 2.0 * e) / r)
+        e -= step
+        if abs(step) <= 1e-12 * e:
+            break
+    kink = c * (math.sqrt(e * (1.0 + e)) - e)
+    return ea_N * e, speed_m_s / math.sqrt(speed_m_s * speed_m_s + kink * kink), kink
+
+
+@njit(cache=True, inline="always")
 def _slide(w, u, rest, capstan):
     """The pendant through the throat (w, u, rest: LumpedArrestState.work, .u, .rest): the sides'
     shares moved so that their stretches (their tensions over the common stiffness, each falling by a
@@ -287,6 +317,28 @@ def _slide(w, u, rest, capstan):
 
 
 @njit(cache=True, inline="always")
+def _pickup(m, w, throat_vel, rest_m, since_s, force_out):
+    """A side's struck-string pull at the catch (smith_impact: the throat's speed across the side's
+    chord, the rope beyond the kink at rest), since_s [s] after it, added into force_out (3,) [N]
+    with its weight, which is returned: from 1 at the catch to 0 once the kink has run the side's
+    shortest mode's half wavelength (rest_m / PENDANT_MODES, at its speed), when the modes carry it
+    (the modes' pull takes the rest). w: the side's LumpedArrestState.work row."""
+    along = throat_vel[0] * w[5] + throat_vel[1] * w[6] + throat_vel[2] * w[7]
+    n0, n1, n2 = throat_vel[0] - along * w[5], throat_vel[1] - along * w[6], throat_vel[2] - along * w[7]
+    speed = math.sqrt(n0 * n0 + n1 * n1 + n2 * n2)
+    if speed <= 0.0:
+        return 0.0
+    tension, sin_a, kink = smith_impact(speed, m.pendant_ea_N, m.pendant_kg_m)
+    weight = max(0.0, 1.0 - since_s * kink * PENDANT_MODES / rest_m)
+    # The rope leaves the throat toward its sheave (-chord), turned back from the throat's motion.
+    cos_a = math.sqrt(1.0 - sin_a * sin_a)
+    force_out[0] += weight * tension * (-cos_a * w[5] - sin_a * n0 / speed)
+    force_out[1] += weight * tension * (-cos_a * w[6] - sin_a * n1 / speed)
+    force_out[2] += weight * tension * (-cos_a * w[7] - sin_a * n2 / speed)
+    return weight
+
+
+@njit(cache=True, inline="always")
 def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     """Advance by dt [s] with the throat at throat (3,) [m] moving at throat_vel (3,) [m/s];
     force_out (3,) = the cables' pull on the throat [N] (mean over the step; zero before engagement)."""
@@ -294,6 +346,7 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     # NamedTuple passed on, counts a reference per array in it each time.
     u, v, x, w, rest, tension, purchase = st.u, st.v, st.crosshead, st.work, st.rest, st.tension, st.purchase
     modes, mode_rates, last_vel, wire_x_m = st.modes, st.mode_rates, st.throat_vel, st.wire_x[0]
+    engaged_s, pickup = st.engaged_s, st.pickup
     mass, bar_k, bar_c, k1, c1 = m.mass, m.bar_k, m.bar_c, m.k1, m.c1
     damper_x, damper_f, damper_c, damper_return, stop_k = m.damper_x, m.damper_f, m.damper_c, m.damper_return, \
         m.stop_stiffness
@@ -363,8 +416,11 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
             x[1] = max(x[1], 0.0)
     st.engine_N[0] = engine_mean
     for s in range(2):  # along the rope's direction at the throat, held over the step
+        if pickup[s] > 0.0:
+            pickup[s] = _pickup(m, w[s], throat_vel, rest[s], engaged_s[0], force_out)
         for i in range(3):
-            force_out[i] += tension[s] * w[s, 2 + i]
+            force_out[i] += (1.0 - pickup[s]) * tension[s] * w[s, 2 + i]
+    engaged_s[0] += dt
 
 
 @njit(cache=True, error_model="numpy")

@@ -56,7 +56,7 @@ class HookStressWork(NamedTuple):
     """Mutable, preallocated."""
     loads: np.ndarray           # (n_loads,) the Y-frame's: the yoke's force and moment, then the legs' nodes' forces
     nodal: np.ndarray           # (n_chain, 3) the chain's nodes' loads, hook basis
-    fl: np.ndarray              # (7,) a beam's local end forces
+    end_forces: np.ndarray      # (n_beams, 7) the beams' local end forces [N, N m] (full-order beam law's layout)
 
 
 def _basis(theta: float) -> np.ndarray:
@@ -138,15 +138,28 @@ def hook_stress_model(built, hook_parts, pivot_b: np.ndarray, deployed_rad: floa
 
 
 def new_hook_stress_work(ms: HookStress) -> HookStressWork:
-    return HookStressWork(np.zeros(ms.y_influence.shape[2]), np.zeros((ms.chain_m.size, 3)), np.zeros(7))
+    return HookStressWork(np.zeros(ms.y_influence.shape[2]), np.zeros((ms.chain_m.size, 3)),
+                          np.zeros((ms.beams.length.size, 7)))
 
 
 @njit(cache=True, inline="always")
 def hook_stress_Pa(ms, wk, inputs):
-    """The largest von Mises stress [Pa] at the hook's beams' ends. inputs (N_STRESS_INPUTS,): the
-    hook's angle theta [rad], its rate [rad/s] and acceleration [rad/s^2] (relative to the
-    airframe); the shank's swing psi, its rate and acceleration; the cables' pull on the throat [N],
-    the deck's force on the point [N] and gravity [m/s^2], each (3,) in the body frame."""
+    """The largest von Mises stress [Pa] at the hook's beams' ends (hook_end_forces, into
+    wk.end_forces, under the full-order stress law)."""
+    hook_end_forces(ms, wk, inputs)
+    worst = 0.0
+    for k in range(wk.end_forces.shape[0]):
+        worst = max(worst, _stress(ms.beams, k, wk.end_forces[k]))
+    return worst
+
+
+@njit(cache=True, inline="always")
+def hook_end_forces(ms, wk, inputs):
+    """The hook's beams' local end forces [N, N m] into wk.end_forces (ms.beams' order). inputs
+    (N_STRESS_INPUTS,): the hook's angle theta [rad], its rate [rad/s] and acceleration [rad/s^2]
+    (relative to the airframe); the shank's swing psi, its rate and acceleration; the cables' pull
+    on the throat [N], the deck's force on the point [N] and gravity [m/s^2], each (3,) in the body
+    frame."""
     theta, rate, accel, psi, psi_rate, psi_accel = inputs[0], inputs[1], inputs[2], inputs[3], inputs[4], inputs[5]
     px, py, pz, dx, dy, dz = inputs[6], inputs[7], inputs[8], inputs[9], inputs[10], inputs[11]
     gx, gy, gz = inputs[12], inputs[13], inputs[14]
@@ -179,8 +192,7 @@ def hook_stress_Pa(ms, wk, inputs):
     # The chain, from the point back to its root: each section carries what acts beyond it.
     # e1 along the swung shank, e2 = n, e3 = e1 x e2 (hook basis h, n, y).
     e1h, e1y, e3h, e3y = cp, sp, -sp, cp
-    fl = wk.fl
-    worst = 0.0
+    ends = wk.end_forces
     fh = fn = fy = 0.0  # the force beyond the section
     mh = mn = my = 0.0  # its moment about the section
     last = ms.chain_m.size - 1
@@ -191,6 +203,7 @@ def hook_stress_Pa(ms, wk, inputs):
         fn += nodal[i, 1]
         fy += nodal[i, 2]
         # Element i-1 (node i-1 to node i): end j (node i) moments, then end i (node i-1).
+        fl = ends[ms.n_y + i - 1]
         fl[5] = mn
         fl[6] = mh * e3h + my * e3y
         arm = ms.chain_m[i] - ms.chain_m[i - 1]
@@ -204,7 +217,6 @@ def hook_stress_Pa(ms, wk, inputs):
         fl[3] = mh * e3h + my * e3y
         fl[4] = mh * e1h + my * e1y
         fl[1] = -fl[4]
-        worst = max(worst, _stress(ms.beams, ms.n_y + i - 1, fl))
     # The root's own load; then the yoke's: the chain's force and moment about the hinge, and its weight
     # and inertia.
     fh += nodal[0, 0] + ms.yoke_mass_kg * (gh + ms.yoke_m * w2)
@@ -223,6 +235,12 @@ def hook_stress_Pa(ms, wk, inputs):
             v = 0.0
             for j in range(loads.size):
                 v += g[k, r, j] * loads[j]
-            fl[r] = v
-        worst = max(worst, _stress(ms.beams, k, fl))
-    return worst
+            ends[k, r] = v
+
+
+@njit(cache=True)
+def hook_end_forces_history(ms, wk, inputs, out):
+    """hook_end_forces of each row of inputs (n, N_STRESS_INPUTS) into out (n, n_beams, 7) [N, N m]."""
+    for i in range(inputs.shape[0]):
+        hook_end_forces(ms, wk, inputs[i])
+        out[i] = wk.end_forces
