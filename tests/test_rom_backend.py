@@ -12,6 +12,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from fullorder.arrest import CHANNELS, COL
+from fullorder.elements.beam import max_stress_Pa
 from hil.cli import main
 from hil.config import load_config
 from hil.scenario import rom_trap
@@ -20,6 +21,7 @@ from hil.training import rom_geometry
 from hil.validation import case_errors, validation_cases
 from rom.artifact import save_artifact
 from rom.features import INPUTS, OUTPUTS, ROMS
+from rom.lumped.hook_stress import hook_end_forces_history, new_hook_stress_work
 
 torch = pytest.importorskip("torch")
 
@@ -61,7 +63,9 @@ def test_fly_with_the_rom_backend_reports_backend_envelope_and_provenance(artifa
 def test_the_rom_traps_log_has_the_lumped_hooks_throat_pull_and_swing():
     """The ROM trap of the Table 5 case 2 m off the centreline logs the lumped hook's throat (on the
     hook at the logged airframe state, the shank swung by the logged angle), the cables' pull on it
-    (its norm the hook load) and the swing, in the full-order log's channels and conventions."""
+    (its norm the hook load) and the swing, in the full-order log's channels and conventions; and the
+    hook's stress inputs, whose beam end forces give back the logged stress row by row (what
+    `tailhook validate` low-passes for the quasi-static stress)."""
     from hil.roms import load_rom
     from rom.lumped.hook import lumped_hook
 
@@ -84,6 +88,12 @@ def test_the_rom_traps_log_has_the_lumped_hooks_throat_pull_and_swing():
     np.testing.assert_allclose(np.hypot(throat_b[:, 0], throat_b[:, 2]),
                                hook.yoke_m + arm * np.cos(c("hook_yaw_rad")), atol=1e-9)
     assert np.abs(c("hook_yaw_rad")[pulled]).max() > np.radians(0.5)
+    ms = hook.stress
+    ends = np.zeros((log.shape[0], ms.beams.length.size, 7))
+    hook_end_forces_history(ms, new_hook_stress_work(ms), res.hook_stress_inputs, ends)
+    again = [max_stress_Pa(ms.beams, ends[k:k + 1]) for k in range(log.shape[0])]
+    np.testing.assert_allclose(again, c("hook_stress_Pa"), rtol=1e-12, atol=1e-3)
+    assert c("hook_stress_Pa")[pulled].min() > 1e7
 
 
 def test_a_missing_or_tampered_artifact_is_refused(artifact, tmp_path, capsys):
