@@ -99,6 +99,14 @@ def _log_row(out, t, x13, r, diag, component_wrench, wire, engaged, hook_angle, 
     out[_C_HOOK_YAW] = -hook_angle[2]  # the full-order log's: about the hinge's axis, + toward body -y
 
 
+@njit(cache=True)
+def _log_stress_inputs(out, row, inputs):
+    """The hook's stress inputs (LumpedHookState.stress_inputs) into row `row` of out (a call of its
+    own: copied inline, the trap's loop ran at half its speed)."""
+    for i in range(inputs.shape[0]):
+        out[row, i] = inputs[i]
+
+
 class TrapScratch(NamedTuple):
     """Preallocated work of the trap's frame."""
     x13: np.ndarray      # (13,) airframe state in the ROMs' layout (rom/features.py)
@@ -199,7 +207,7 @@ def _trap_loop(rom, st, af, surfaces, wind, x, thrust, throttle, dt, n_max, stri
         if k % stride == 0 or done or k == n_max:
             _log_row(log[rows], t, x13, r, diag, cw, wire, engaged, hook_angle, throat, pull)
             arresting_gear_line(gear_m, gear_s, lines[rows])
-            stress_inputs[rows] = hook_inputs
+            _log_stress_inputs(stress_inputs, rows, hook_inputs)
             rows += 1
         if done or k == n_max:
             break
