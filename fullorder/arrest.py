@@ -544,7 +544,8 @@ def quasi_static_stress_MPa(beams, end_forces: np.ndarray, dt: float) -> float:
     end_forces (n, n_beams, 7) [N, N m] sampled every dt [s], each low-passed at ACCEL_CUTOFF_HZ
     first (zero phase): the stress of the quasi-static loads, the hook's ringing filtered out before
     the stress law rectifies it."""
-    return float(max_stress_Pa(beams, np.ascontiguousarray(lowpass(end_forces, dt, ACCEL_CUTOFF_HZ))) / 1e6)
+    low = np.ascontiguousarray(lowpass(end_forces, dt, ACCEL_CUTOFF_HZ))
+    return float(max(max_stress_Pa(beams, sample) for sample in low) / 1e6)
 
 
 def arrest_summary(log, t_engage, x_engage, v_engage, t_stop, outcome, wall, dofs) -> dict:

@@ -91,7 +91,7 @@ def test_the_rom_traps_log_has_the_lumped_hooks_throat_pull_and_swing():
     ms = hook.stress
     ends = np.zeros((log.shape[0], ms.beams.length.size, 7))
     hook_end_forces_history(ms, new_hook_stress_work(ms), res.hook_stress_inputs, ends)
-    again = [max_stress_Pa(ms.beams, ends[k:k + 1]) for k in range(log.shape[0])]
+    again = [max_stress_Pa(ms.beams, ends[k]) for k in range(log.shape[0])]
     np.testing.assert_allclose(again, c("hook_stress_Pa"), rtol=1e-12, atol=1e-3)
     assert c("hook_stress_Pa")[pulled].min() > 1e7
 

@@ -111,14 +111,13 @@ def _stress(bm, k, fl):
     return math.sqrt(sig * sig + 3.0 * tau * tau)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def max_stress_Pa(bm, end_forces):
-    """The largest stress [Pa] of beams bm under local end forces end_forces (n, n_beams, 7) [N, N m]
-    (n samples of every beam's; the stress law above)."""
+    """The largest stress [Pa] of beams bm under their local end forces end_forces (n_beams, 7)
+    [N, N m] (the stress law above)."""
     worst = 0.0
-    for i in range(end_forces.shape[0]):
-        for k in range(end_forces.shape[1]):
-            worst = max(worst, _stress(bm, k, end_forces[i, k]))
+    for k in range(end_forces.shape[0]):
+        worst = max(worst, _stress(bm, k, end_forces[k]))
     return worst
 
 

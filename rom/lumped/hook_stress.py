@@ -28,7 +28,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from fullorder.elements.beam import _global_force, _local_force, _stress
+from fullorder.elements.beam import _global_force, _local_force, max_stress_Pa
 from fullorder.model import BeamSet
 
 N_YOKE_LOADS = 6  # the yoke's force and moment, hook basis
@@ -147,10 +147,7 @@ def hook_stress_Pa(ms, wk, inputs):
     """The largest von Mises stress [Pa] at the hook's beams' ends (hook_end_forces, into
     wk.end_forces, under the full-order stress law)."""
     hook_end_forces(ms, wk, inputs)
-    worst = 0.0
-    for k in range(wk.end_forces.shape[0]):
-        worst = max(worst, _stress(ms.beams, k, wk.end_forces[k]))
-    return worst
+    return max_stress_Pa(ms.beams, wk.end_forces)
 
 
 @njit(cache=True, inline="always")
