@@ -1,6 +1,6 @@
 """Time integration verified on a linear oscillator: second-order convergence of Newmark, the period
 elongation theory gives, no energy drift for average acceleration, and the amplitude decay that the
-HHT-alpha / generalized-alpha amplification matrices predict."""
+HHT-alpha / generalized-alpha amplification matrices predict; and the Newton step's linear solves."""
 
 import math
 
@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from fullorder.integrators.generalized_alpha import generalized_alpha, hht, newmark
+from fullorder.linalg import band_lu_solve, dense_lu_solve
 from fullorder.model import E_KINETIC, E_STRAIN, ModelBuilder, new_state
 from fullorder.solver import Solver
 
@@ -92,3 +93,32 @@ def test_newmark_is_not_damped():
     assert _spectral_radius(newmark(), 0.4) == pytest.approx(1.0, abs=1e-12)
     assert _spectral_radius(generalized_alpha(1.0), 5.0) == pytest.approx(1.0, abs=1e-12)
     assert _spectral_radius(generalized_alpha(0.5), 1e4) == pytest.approx(0.5, abs=2e-3)
+
+
+def test_band_and_dense_lu_solve_the_tangents_system_and_refuse_a_collapsed_pivot():
+    """The Newton step's linear solve: the band storage's (the full-order model's) and the dense
+    one's (a reduced model's) give numpy's solution of a diagonally dominant system, and say when a
+    pivot collapses instead of dividing by it."""
+    rng = np.random.default_rng(3)
+    n, band = 12, 2
+    a = np.zeros((n, n))
+    for i in range(n):
+        for j in range(max(0, i - band), min(n, i + band + 1)):
+            a[i, j] = rng.normal()
+        a[i, i] = 10.0 + rng.random()
+    rhs = rng.normal(size=n)
+    expected = np.linalg.solve(a, rhs)
+    stored = np.zeros((2 * band + 1, n))
+    for j in range(n):
+        for i in range(max(0, j - band), min(n, j + band + 1)):
+            stored[band + i - j, j] = a[i, j]
+    x = rhs.copy()
+    assert band_lu_solve(stored, band, x)
+    np.testing.assert_allclose(x, expected, rtol=1e-12)
+    dense = a + np.triu(rng.normal(size=(n, n)), band + 1)  # a full upper triangle: not banded
+    x = rhs.copy()
+    assert dense_lu_solve(dense.copy(), x)
+    np.testing.assert_allclose(x, np.linalg.solve(dense, rhs), rtol=1e-12)
+    singular = a.copy()
+    singular[1] = singular[0] * (a[1, 0] / a[0, 0])  # row 1 a multiple of row 0: its pivot collapses
+    assert not dense_lu_solve(singular, rhs.copy())

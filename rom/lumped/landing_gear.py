@@ -27,13 +27,12 @@ from numba import njit
 
 from fullorder.elements.strut import strut_force
 from fullorder.elements.tire import friction_slope, tire_force
-from fullorder.linalg import band_lu_solve
+from fullorder.linalg import dense_lu_solve
 
 from ..features import GEAR_DIAGNOSTICS
 
 SUBSTEP_S = 1.0e-3  # s, the longest substep
 STABILITY_MARGIN = 0.85  # the substep at most this fraction of stable_substep_s
-_FULL_BAND = 3  # the velocity update's 4 x 4 system, dense, in fullorder.linalg's band storage
 N_GEAR = 3
 # LumpedGearState.load columns: rom.features GEAR_DIAGNOSTICS (tire normal, longitudinal, lateral
 # force [N], stroke [m], strut axial force [N]), then the strut's gas and oil force [N].
@@ -60,7 +59,7 @@ class LumpedGearState(NamedTuple):
     work: np.ndarray       # (8, 9): strut pos, vel, out; tire pos, vel, out; plane; body offsets
     rot: np.ndarray        # (3, 3, 3): body rotation now, its increment, their product
     diag: np.ndarray       # (2, 6): strut, tire diagnostics of the last substep
-    solve: np.ndarray      # (8, 4): a substep's velocity update (_velocity_update)
+    solve: np.ndarray      # (5, 4): a substep's velocity update (_velocity_update): its system, then dq
 
 
 def stable_substep_s(landing_gear: dict) -> float:
@@ -103,7 +102,7 @@ def new_gear_state() -> LumpedGearState:
     work[6, 5] = -1.0  # the deck plane: through the origin, normal up (-z), at rest
     return LumpedGearState(np.full((N_GEAR, 6), np.nan), np.zeros(N_GEAR), np.zeros((N_GEAR, 6)),
                            np.zeros((N_GEAR, len(LOADS))), work, np.zeros((3, 3, 3)), np.zeros((2, 6)),
-                           np.zeros((2 * _FULL_BAND + 2, 4)))
+                           np.zeros((5, 4)))
 
 
 @njit(cache=True, error_model="numpy")
@@ -127,10 +126,9 @@ def _start(axle_b, axle, spin, x, r):
 
 @njit(cache=True, inline="always")
 def _velocity_update(axle_kg, spin_kg, gravity_mps2, g, tires, plane, so, to, tire_diag, h, a, rhs):
-    """Gear g's change of axle velocity and tread speed over a substep h [s] into rhs (4,) (a: (7, 4),
-    the system in fullorder.linalg's band storage): explicit in the strut's and the tire's normal
-    force, linearly implicit in the tire's slip friction, (M + h dF/dq) dq = h F for q = (axle
-    velocity (3), tread speed). Explicit, the friction's slope (mu F_n / v_s: 180 kN s/m at a 600 kN
+    """Gear g's change of axle velocity and tread speed over a substep h [s] into rhs (4,) (a: (4, 4)
+    scratch for its system): explicit in the strut's and the tire's normal force, linearly implicit
+    in the tire's slip friction, (M + h dF/dq) dq = h F for q = (axle velocity (3), tread speed). Explicit, the friction's slope (mu F_n / v_s: 180 kN s/m at a 600 kN
     nose load) over the wheel's 13 kg made the slip chatter at 0.25 ms substeps (on the held-out
     landings' full-order airframe paths the nose tire's peak longitudinal force, a frame's mean, was
     1.7 to 14 times the full-order one)."""
@@ -140,17 +138,16 @@ def _velocity_update(axle_kg, spin_kg, gravity_mps2, g, tires, plane, so, to, ti
     t = (t0, t1, t2)
     n = (plane[3], plane[4], plane[5])
     ut = u0 * t0 + u1 * t1 + u2 * t2
-    b = _FULL_BAND
     for i in range(3):  # the slip w = P v - s t: dF/dq = -slope (B^T B - c c^T), B = [P, -t], c = (u, -u.t)
         for j in range(3):
-            a[b + i - j, j] = ha * ((1.0 if i == j else 0.0) - n[i] * n[j] - u[i] * u[j])
-        a[b, i] += axle_kg
-        a[b + i - 3, 3] = a[b + 3 - i, i] = ha * (u[i] * ut - t[i])
+            a[i, j] = ha * ((1.0 if i == j else 0.0) - n[i] * n[j] - u[i] * u[j])
+        a[i, i] += axle_kg
+        a[i, 3] = a[3, i] = ha * (u[i] * ut - t[i])
         rhs[i] = h * (so[6 + i] + to[i])
     rhs[2] += h * axle_kg * gravity_mps2
-    a[b, 3] = spin_kg + ha * (1.0 - ut * ut)
+    a[3, 3] = spin_kg + ha * (1.0 - ut * ut)
     rhs[3] = h * to[3]
-    band_lu_solve(a, b, rhs)  # symmetric positive definite (the masses): no pivot collapses
+    dense_lu_solve(a, rhs)  # symmetric positive definite (the masses): no pivot collapses
 
 
 @njit(cache=True, inline="always")
@@ -169,7 +166,7 @@ def lumped_gears_step(m, st, x, r, dt):
     tp, tv, to, plane = work[3], work[4], work[5], work[6]
     qn, w, q = rot[0], rot[1], rot[2]
     sd, td = diag[0], diag[1]
-    a, dq = solve[:2 * _FULL_BAND + 1], solve[2 * _FULL_BAND + 1]
+    a, dq = solve[:4], solve[4]
     for i in range(3):
         for j in range(3):
             qn[i, j] = r[i, j]

@@ -26,7 +26,7 @@ from fullorder.assembly import assemble, table_at
 from fullorder.elements.segment_contact import update_captures
 from fullorder.integrators.generalized_alpha import LINE_SEARCH_AFTER
 from fullorder.interface import SCALED_PARAMETERS, compact_model
-from fullorder.linalg import band_lu_solve
+from fullorder.linalg import dense_lu_solve
 from fullorder.model import FEModel, new_state
 
 
@@ -56,7 +56,7 @@ class ReducedState(NamedTuple):
     f_user_r: np.ndarray       # (r,) generalised user load for the step being taken
     residual_r: np.ndarray     # (r,) scratch
     dq: np.ndarray             # (r,) scratch: the Newton increment
-    tangent: np.ndarray        # (2r - 1, r) dense tangent in band storage (band r - 1)
+    tangent: np.ndarray        # (r, r) the reduced tangent, dense
     tangent_work: np.ndarray   # (sample n_dof, r) scratch: sample tangent times Phi_s
     load_row: np.ndarray       # (nl,) scratch
     iterations: np.ndarray     # (1,) int Newton iterations of the last step
@@ -118,7 +118,7 @@ def new_reduced_state(rm: ReducedModel) -> ReducedState:
     z = lambda: np.zeros(r)  # noqa: E731
     n_p = rm.sample.pres_dofs.size
     p = lambda: np.zeros(n_p)  # noqa: E731
-    return ReducedState(np.zeros(1), z(), z(), z(), z(), z(), z(), z(), z(), z(), z(), np.zeros((2 * r - 1, r)),
+    return ReducedState(np.zeros(1), z(), z(), z(), z(), z(), z(), z(), z(), z(), z(), np.zeros((r, r)),
                         np.zeros((rm.sample.n_dof, r)), np.zeros(rm.load_values.shape[1]), np.zeros(1, np.int64),
                         p(), p(), p(), p(), np.zeros((3, n_p)), p(), np.zeros((3, r)), np.zeros((4, n_p)),
                         np.zeros(rm.sample.segment_contacts.group_capture.size), np.zeros(1), new_state(rm.sample))
@@ -158,7 +158,7 @@ def _sample_kinematics(rm, rs):
 @njit(cache=True)
 def _reduced_forces(rm, rs, ck, cc):
     """Generalised internal force into rs.residual_r (as sum_e xi_e Phi_e^T f_e) and, if ck or cc
-    is not zero, Phi_s^T (ck K_s + cc C_s) Phi_s into rs.tangent (band storage, band r - 1)."""
+    is not zero, Phi_s^T (ck K_s + cc C_s) Phi_s into rs.tangent."""
     w = rs.work
     _sample_kinematics(rm, rs)
     with_matrix = ck != 0.0 or cc != 0.0
@@ -185,12 +185,14 @@ def _reduced_forces(rm, rs, ck, cc):
             if aij != 0.0:
                 for b in range(r):
                     work[free[i], b] += aij * phi[free[j], b]
-    for a in range(r):
-        for b in range(r):
-            s = 0.0
-            for d in range(phi.shape[0]):
-                s += phi[d, a] * work[d, b]
-            rs.tangent[r - 1 + a - b, b] = s
+    tangent = rs.tangent
+    tangent[:] = 0.0
+    for d in range(phi.shape[0]):  # tangent = Phi_s^T work, a row of work at a time (contiguous sweeps)
+        for a in range(r):
+            pa = phi[d, a]
+            if pa != 0.0:
+                for b in range(r):
+                    tangent[a, b] += pa * work[d, b]
 
 
 @njit(cache=True, inline="always")
@@ -211,10 +213,8 @@ def initialize_reduced(rm, rs):
     r = rs.q.shape[0]
     for a in range(r):
         rs.qdd_n[a] = rs.f_ext_r[a] - rs.residual_r[a]
-    for a in range(r):
-        for b in range(r):
-            rs.tangent[r - 1 + a - b, b] = rm.mass_r[a, b]
-    band_lu_solve(rs.tangent, r - 1, rs.qdd_n)
+    rs.tangent[:] = rm.mass_r
+    dense_lu_solve(rs.tangent, rs.qdd_n)
     rs.qdd[:] = rs.qdd_n
 
 
@@ -281,8 +281,8 @@ def reduced_step(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter):
             r0 = rnorm
         for a in range(r):
             for b in range(r):
-                rs.tangent[r - 1 + a - b, b] += c0 * rm.mass_r[a, b]
-        if not band_lu_solve(rs.tangent, r - 1, rs.residual_r):
+                rs.tangent[a, b] += c0 * rm.mass_r[a, b]
+        if not dense_lu_solve(rs.tangent, rs.residual_r):
             break
         s2 = 0.0
         for a in range(r):
