@@ -25,7 +25,8 @@ from rom.pod.arresting_gear import (PodArrestingGear, new_pod_state, pod_arrest_
                                     pod_components, pod_engage)
 from rom.pod.basis import pod_basis
 from rom.pod.ecsw import ecsw_weights, projected_element_forces
-from rom.pod.reduced import full_displacement, initialize_reduced, new_reduced_state, reduced_model, reduced_run
+from rom.pod.reduced import (full_displacement, initialize_reduced, new_reduced_state, reduced_model, reduced_run,
+                             reduced_step)
 from rom.pod.wire import (ThroatPath, WireRom, path_envelope, run_wire_fullorder, run_wire_rom, throat_targets,
                           train_wire_rom, wire_model)
 
@@ -335,6 +336,40 @@ def test_pod_arresting_gear_frames_follow_the_wire_rom_and_allocate_nothing(wire
     assert abs(lowpass(caught, 1e-3, 10.0).max() / ref.max() - 1.0) <= 0.1
     assert st.crosshead[0] > 1.0 and st.purchase.min() > 0.0  # the engine paid out; both purchase cables pull
     assert _frames(wm, path, gear, 0, 200)[2] == _frames(wm, path, gear, 0, 20)[2]
+
+
+def test_a_prescribed_throat_moves_at_the_velocity_given_where_newmarks_would_ring(pod_gear):
+    """The throat's path turns (its velocity steps from 60 to 50 m/s) short of the pendant. Derived
+    from the displacements by Newmark (gamma 1/2, undamped), the throat's velocity then alternates
+    about 50 m/s by the step's whole size, step after step, and the contact's damping (1e8 N s/m^2)
+    would pull with that ringing; given with the displacements (as the POD-ECSW arresting gear gives
+    the hook's throat), it is the path's."""
+    gear = pod_gear[2]
+    rm, h = gear.reduced, gear.substep_s
+
+    def throat_vx(given):
+        rs = new_reduced_state(rm)
+        rs.pres_v[:] = 0.0
+        rs.pres_v[int(np.argmax(gear.pres_axis == 0))] = 60.0
+        initialize_reduced(rm, rs)
+        vx, x = [], 0.0
+        for k in range(12):
+            v = 60.0 if k < 4 else 50.0
+            x += v * h
+            rs.pres_target[:] = 0.0
+            rs.pres_target[int(np.argmax(gear.pres_axis == 0))] = x
+            rs.pres_target_v[:] = np.nan
+            if given:
+                rs.pres_target_v[:] = 0.0
+                rs.pres_target_v[int(np.argmax(gear.pres_axis == 0))] = v
+            assert reduced_step(rm, rs, h, 0.25, 0.5, 1e-8, 1e-6, 25)
+            vx.append(rs.pres_v[int(np.argmax(gear.pres_axis == 0))])
+        return np.array(vx)
+
+    derived, given = throat_vx(False), throat_vx(True)
+    np.testing.assert_allclose(derived[:4], 60.0, rtol=1e-12)
+    np.testing.assert_allclose(np.abs(derived[4:] - 50.0), 10.0, rtol=1e-9)  # 40, 60, 40, ...: never settles
+    np.testing.assert_allclose(given, [60.0] * 4 + [50.0] * 8, rtol=1e-12)
 
 
 def test_a_pod_artifact_that_does_not_fit_the_wire_model_is_refused(pod_gear):

@@ -6,8 +6,11 @@ At engagement the reduced wire starts from rest (q = 0: the gear as built), its 
 before the hook's throat, relative to the caught wire (the one wire model at wire 1 serves every
 wire). Each 1 ms frame is SUBSTEPS Newmark-Newton steps (rom/pod/reduced.py, the full-order
 tolerances and step cuts) with the throat moved linearly from where the reduced wire has it to the
-hook's throat at the frame's end (its position plus its velocity times the frame); the pull on the
-throat is the mean of the steps' interface forces. The throat's position and velocity relative to
+hook's throat at the frame's end (its position plus its velocity times the frame), at the hook's
+throat's velocity: Newmark's velocity from the displacements alone rings, undamped, about a path
+that turns at every frame, and the throat's contact damping pulled with that ringing (frames of
+nothing and of several hundred kN in turn). The pull on the throat is the mean of the steps'
+interface forces. The throat's position and velocity relative to
 the wire are checked against the range of the training paths (the envelope): a step outside counts.
 
 Frame: the landing-area frame (x along the landing axis, y to starboard, z down).
@@ -143,14 +146,15 @@ def _throat_displacement(m, wire_x_m, pos, out):
 
 
 @njit(cache=True)
-def _advance(m, st, n, h, force_out):
+def _advance(m, st, n, h, vel, force_out):
     """n reduced steps of h [s], the throat moved linearly from st.work[0] to st.work[1]
-    (displacements, pres_dofs order); force_out (3,) = the pull's mean over them [N, frame]. A frame
-    whose Newton fails at every step cut stops there (st.failed counts it)."""
+    (displacements, pres_dofs order) at vel (3,) [m/s, frame]; force_out (3,) = the pull's mean over
+    them [N, frame]. A frame whose Newton fails at every step cut stops there (st.failed counts it)."""
     rs, rm = st.reduced, m.reduced
     start, end = st.work[0], st.work[1]
     for i in range(3):
         force_out[i] = 0.0
+        rs.pres_target_v[i] = vel[m.pres_axis[i]]
     for k in range(1, n + 1):
         for i in range(3):
             rs.pres_target[i] = start[i] + (end[i] - start[i]) * k / n
@@ -186,7 +190,7 @@ def pod_engage(m, st, wire_x_m, throat):
     st.failed[0] = 0
     st.work[0, :] = rs.pres_u
     _throat_displacement(m, wire_x_m, throat, st.work[1])
-    _advance(m, st, SUBSTEPS, m.substep_s, st.work[2])
+    _advance(m, st, SUBSTEPS, m.substep_s, throat[3:], st.work[2])
 
 
 @njit(cache=True)
@@ -235,7 +239,7 @@ def pod_arrest_step(m, st, throat, throat_vel, dt, force_out):
         start[i] = throat[i] + dt * throat_vel[i]
     _throat_displacement(m, st.wire_x[0], start, end)
     start[:] = st.reduced.pres_u
-    _advance(m, st, n, dt / n, force_out)
+    _advance(m, st, n, dt / n, throat_vel, force_out)
     _diagnostics(m, st, throat[1])
     f = st.features
     f[0], f[1], f[2] = throat[0] - st.wire_x[0], throat[1], throat[2]

@@ -61,13 +61,14 @@ class ReducedState(NamedTuple):
     load_row: np.ndarray       # (nl,) scratch
     iterations: np.ndarray     # (1,) int Newton iterations of the last step
     pres_target: np.ndarray    # (np,) m: the prescribed dofs' displacements at the next step's end (caller's)
+    pres_target_v: np.ndarray  # (np,) m/s: their velocities there, where the caller knows them (nan: Newmark's, as the FOM's)
     pres_u: np.ndarray         # (np,) m, their displacement, velocity, acceleration (Newmark, as the FOM's)
     pres_v: np.ndarray
     pres_a: np.ndarray
     pres_n: np.ndarray         # (3, np) the same three at the step's start
     interface_force: np.ndarray  # (np,) N: force of the elements on the prescribed dofs, after the step
     saved: np.ndarray          # (3, r) q, qd, qdd at the start of a frame that is being cut into steps
-    saved_pres: np.ndarray     # (4, np) pres_u, pres_v, pres_a there, and the frame's target
+    saved_pres: np.ndarray     # (5, np) pres_u, pres_v, pres_a there, and the frame's targets (displacement, velocity)
     saved_capture: np.ndarray  # (n_groups,) the segment contacts' capture times there
     saved_t: np.ndarray        # (1,) s
     work: object               # FEState of the sampled mesh (its u, v, f_int, matrix, element forces)
@@ -120,7 +121,8 @@ def new_reduced_state(rm: ReducedModel) -> ReducedState:
     p = lambda: np.zeros(n_p)  # noqa: E731
     return ReducedState(np.zeros(1), z(), z(), z(), z(), z(), z(), z(), z(), z(), z(), np.zeros((r, r)),
                         np.zeros((rm.sample.n_dof, r)), np.zeros(rm.load_values.shape[1]), np.zeros(1, np.int64),
-                        p(), p(), p(), p(), np.zeros((3, n_p)), p(), np.zeros((3, r)), np.zeros((4, n_p)),
+                        p(), np.full(n_p, np.nan), p(), p(), p(), np.zeros((3, n_p)), p(), np.zeros((3, r)),
+                        np.zeros((5, n_p)),
                         np.zeros(rm.sample.segment_contacts.group_capture.size), np.zeros(1), new_state(rm.sample))
 
 
@@ -264,6 +266,9 @@ def reduced_step(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter):
         rs.pres_u[m] = rs.pres_target[m]
         rs.pres_a[m] = c0 * (rs.pres_u[m] - rs.pres_n[0, m] - dt * rs.pres_n[1, m]) - c1 * rs.pres_n[2, m]
         rs.pres_v[m] = rs.pres_n[1, m] + dt * ((1.0 - gamma) * rs.pres_n[2, m] + gamma * rs.pres_a[m])
+        if not math.isnan(rs.pres_target_v[m]):  # the caller's velocity (Newmark's, from a path with kinks,
+            rs.pres_v[m] = rs.pres_target_v[m]  # rings about it undamped); the acceleration from the change
+            rs.pres_a[m] = (rs.pres_v[m] - rs.pres_n[1, m]) / dt
     converged = False
     dq_norm = math.inf
     r0 = 0.0  # residual of the predictor: the floor of the force scale (as the FOM's)
@@ -320,7 +325,7 @@ def reduced_advance(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter, max_cuts):
     on success; the state is left at the start otherwise."""
     rs.saved[0], rs.saved[1], rs.saved[2] = rs.q, rs.qd, rs.qdd
     rs.saved_pres[0], rs.saved_pres[1], rs.saved_pres[2] = rs.pres_u, rs.pres_v, rs.pres_a
-    rs.saved_pres[3] = rs.pres_target
+    rs.saved_pres[3], rs.saved_pres[4] = rs.pres_target, rs.pres_target_v
     rs.saved_capture[:] = rs.work.segment_capture_t
     rs.saved_t[0] = rs.t[0]
     for cut in range(max_cuts + 1):
@@ -329,6 +334,7 @@ def reduced_advance(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter, max_cuts):
         for i in range(1, n + 1):
             for m in range(rs.pres_target.shape[0]):
                 rs.pres_target[m] = rs.saved_pres[0, m] + (rs.saved_pres[3, m] - rs.saved_pres[0, m]) * i / n
+                rs.pres_target_v[m] = rs.saved_pres[1, m] + (rs.saved_pres[4, m] - rs.saved_pres[1, m]) * i / n
             if not reduced_step(rm, rs, dt / n, beta, gamma, tol_q, tol_r, max_iter):
                 ok = False
                 break
@@ -338,7 +344,7 @@ def reduced_advance(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter, max_cuts):
         rs.pres_u[:], rs.pres_v[:], rs.pres_a[:] = rs.saved_pres[0], rs.saved_pres[1], rs.saved_pres[2]
         rs.work.segment_capture_t[:] = rs.saved_capture
         rs.t[0] = rs.saved_t[0]
-    rs.pres_target[:] = rs.saved_pres[3]
+    rs.pres_target[:], rs.pres_target_v[:] = rs.saved_pres[3], rs.saved_pres[4]
     return False
 
 
