@@ -128,10 +128,11 @@ def _start(axle_b, axle, spin, x, r):
 def _velocity_update(axle_kg, spin_kg, gravity_mps2, g, tires, plane, so, to, tire_diag, h, a, rhs):
     """Gear g's change of axle velocity and tread speed over a substep h [s] into rhs (4,) (a: (4, 4)
     scratch for its system): explicit in the strut's and the tire's normal force, linearly implicit
-    in the tire's slip friction, (M + h dF/dq) dq = h F for q = (axle velocity (3), tread speed). Explicit, the friction's slope (mu F_n / v_s: 180 kN s/m at a 600 kN
-    nose load) over the wheel's 13 kg made the slip chatter at 0.25 ms substeps (on the held-out
-    landings' full-order airframe paths the nose tire's peak longitudinal force, a frame's mean, was
-    1.7 to 14 times the full-order one)."""
+    in the tire's slip friction, (M + h dF/dq) dq = h F for q = (axle velocity (3), tread speed).
+    Explicit, the friction's slope (mu F_n / v_s: 180 kN s/m at a 600 kN nose load) over the wheel's
+    13 kg made the slip chatter at 0.25 ms substeps (on the held-out landings' full-order airframe
+    paths the nose tire's peak longitudinal force, a frame's mean, was 1.7 to 14 times the full-order
+    one)."""
     slope, u0, u1, u2, t0, t1, t2 = friction_slope(tires, g, plane, to, tire_diag)
     ha = h * slope
     u = (u0, u1, u2)

@@ -10,8 +10,8 @@ hook's throat at the frame's end (its position plus its velocity times the frame
 throat's velocity: Newmark's velocity from the displacements alone rings, undamped, about a path
 that turns at every frame, and the throat's contact damping pulled with that ringing (frames of
 nothing and of several hundred kN in turn). The pull on the throat is the mean of the steps'
-interface forces. The throat's position and velocity relative to
-the wire are checked against the range of the training paths (the envelope): a step outside counts.
+interface forces. The throat's position and velocity relative to the wire are checked against the
+range of the training paths (the envelope): a step outside counts.
 
 Frame: the landing-area frame (x along the landing axis, y to starboard, z down).
 """

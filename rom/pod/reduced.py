@@ -264,10 +264,11 @@ def reduced_step(rm, rs, dt, beta, gamma, tol_q, tol_r, max_iter):
     for m in range(rs.pres_u.shape[0]):  # the prescribed dofs' Newmark kinematics, as the FOM's
         rs.pres_n[0, m], rs.pres_n[1, m], rs.pres_n[2, m] = rs.pres_u[m], rs.pres_v[m], rs.pres_a[m]
         rs.pres_u[m] = rs.pres_target[m]
-        rs.pres_a[m] = c0 * (rs.pres_u[m] - rs.pres_n[0, m] - dt * rs.pres_n[1, m]) - c1 * rs.pres_n[2, m]
-        rs.pres_v[m] = rs.pres_n[1, m] + dt * ((1.0 - gamma) * rs.pres_n[2, m] + gamma * rs.pres_a[m])
-        if not math.isnan(rs.pres_target_v[m]):  # the caller's velocity (Newmark's, from a path with kinks,
-            rs.pres_v[m] = rs.pres_target_v[m]  # rings about it undamped); the acceleration from the change
+        if math.isnan(rs.pres_target_v[m]):
+            rs.pres_a[m] = c0 * (rs.pres_u[m] - rs.pres_n[0, m] - dt * rs.pres_n[1, m]) - c1 * rs.pres_n[2, m]
+            rs.pres_v[m] = rs.pres_n[1, m] + dt * ((1.0 - gamma) * rs.pres_n[2, m] + gamma * rs.pres_a[m])
+        else:  # the caller's velocity (Newmark's, from a path with kinks, rings about it undamped)
+            rs.pres_v[m] = rs.pres_target_v[m]
             rs.pres_a[m] = (rs.pres_v[m] - rs.pres_n[1, m]) / dt
     converged = False
     dq_norm = math.inf
