@@ -478,6 +478,25 @@ def test_the_lumped_hook_and_its_stress_allocate_nothing_in_steady_state():
     assert np.all(out > 0.0)
 
 
+def test_the_lumped_gear_moves_the_full_order_gears_mass_with_the_pendant_on_its_sheave_node():
+    """The lumped nodes and crosshead carry the full-order arresting gear's whole mass (its nodes'
+    translational masses summed), each pendant side's on its sheave node: axially the side moves
+    along its rope with the rope fed in over the sheave."""
+    from fullorder.components.arresting_gear import add_arresting_gear
+    from fullorder.model import ModelBuilder
+
+    gear = load_config().arresting_gear
+    b = ModelBuilder()
+    add_arresting_gear(b, gear, 0.0, 0.0)
+    model = b.build()
+    fom_kg = sum(model.mass[d[0]] for d in model.dof if d[0] >= 0)
+    m = _model()
+    assert 2.0 * m.mass.sum() + m.crosshead_kg == pytest.approx(fom_kg, rel=1e-12)
+    p = gear["pendant"]
+    side_kg = p["linear_density_kg_m"] * (0.5 * p["sheave_span_m"] - p["terminal_gap_m"])
+    assert m.mass[0] > side_kg + p["terminal_mass_kg"]
+
+
 def test_the_lumped_purchase_line_has_the_full_order_lines_nodes():
     """Each side's lumped purchase-cable nodes sit where the full-order builder puts that side's
     below-deck line (fullorder/components/arresting_gear.py), so the two lines are equally long."""

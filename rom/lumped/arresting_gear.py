@@ -8,7 +8,9 @@ Per side s (port, starboard), along the cable from the throat to the engine:
          -[sheave damper]- node 1 -[purchase-cable bars, tension-only]- ... node n-1
          -[anchor damper]- crosshead,
 the n = segments + 1 nodes and their bars those of the full-order below-deck line (its taut 1.5 m
-dead end into the crosshead taken as rigid), the crosshead shared by both sides (its coordinate the
+dead end into the crosshead taken as rigid), node 0 also carrying the terminal and the pendant side
+(the rope moves along itself at node 0's speed; without it the early pull was 5-15 % low against
+the full-order one), the crosshead shared by both sides (its coordinate the
 payout per cable, as in the full-order model), against the engine F = F_acc(p) + c(p) (dp/dt)^2
 (engine_table) and its battery stop at p = 0. The dampers are the full-order tables (damper_table)
 with quadratic damping, slower while they return.
@@ -124,11 +126,16 @@ def lumped_arresting_gear(gear: dict, throat_friction: float, substep_s: float =
         cs.append(d["damping_N_s2_m2"])
         rs.append(d["return_ratio"])
     grid, force, c = engine_table(gear)
+    # The nodes carry the full-order gear's whole mass. Node 0 has a quarter segment, the terminal
+    # and the pendant side: axially quasi-static, the side moves along its rope at node 0's speed
+    # (the rope fed in over the sheave), so all of its mass is node 0's to accelerate. The dead end's
+    # is split between node n-1 and the crosshead.
+    dead_end_kg = 1.5 * 1.5 * rho  # each side's 1.5 m dead-end rope into the crosshead, 1.5 times as dense
     mass = np.zeros(bars.size + 2)
-    mass[0] = 0.25 * seg * rho + 0.5 * p["terminal_mass_kg"]
+    mass[0] = 0.25 * seg * rho + p["terminal_mass_kg"] + p["linear_density_kg_m"] * side
     mass[1:-1] += 0.5 * rho * bars
     mass[2:] += 0.5 * rho * bars
-    dead_end_kg = 1.5 * 1.5 * rho  # each side's 1.5 m dead-end rope into the crosshead, 1.5 times as dense
+    mass[-1] += 0.5 * dead_end_kg
     crosshead_kg = e["effective_mass_kg"] + 2.0 * 0.5 * dead_end_kg
     return LumpedArrestingGear(
         float(l0), float(z), k1,
