@@ -86,8 +86,10 @@ def case_errors(rom: dict, rom_log: np.ndarray, fom: dict, fom_t: np.ndarray, fo
         out["diverged"] = out["diverged"] or rom["engaged"] != fom["engaged"]
         return out
     t0, t1 = fom["t_engage_s"], fom["t_stop_s"] if fom["t_stop_s"] is not None else fom_t[-1]
-    window = (fom_t >= t0) & (fom_t <= t1)
     t_rom = rom_log[:, COL["t_s"]]
+    if rom["outcome"] == "stopped":  # the load history up to the earlier stop: the ROM's log ends at its
+        t1 = min(t1, t_rom[-1])      # own (the cable still holds the aircraft; the stop is its own metric)
+    window = (fom_t >= t0) & (fom_t <= t1)
     rom_hook = np.interp(fom_t[window], t_rom, rom_log[:, COL["hook_load_N"]], right=0.0)
     ref = fom_hook_N[window]
     out.update(

@@ -140,6 +140,27 @@ def test_validation_errors_measure_known_differences():
     assert case_errors(rom, rom_log, fom, t, hook)["diverged"]
 
 
+def test_the_hook_load_history_is_compared_up_to_the_earlier_stop():
+    """A ROM with the full-order load that stops 10 ms early (its log ends there, the cable still
+    holding 250 kN) or 10 ms late has no NRMSE; one that runs out of time short of the stop keeps
+    the missing load as its error."""
+    t = np.linspace(0.0, 2.5, 2501)
+    hook = 5e5 * np.sin(np.pi * np.clip(t - 0.1, 0.0, None) / 2.4) ** 2 + 2.5e5 * (t > 0.1)
+    fom, _ = _case(t, hook)
+    early, early_log = _case(t[:-10], hook[:-10])
+    assert case_errors(early, early_log, fom, t, hook)["hook_load_nrmse"] == 0.0
+    t_late = np.linspace(0.0, 2.51, 2511)
+    late, late_log = _case(t_late, np.interp(t_late, t, hook))
+    assert case_errors(late, late_log, fom, t, hook)["hook_load_nrmse"] == pytest.approx(0.0, abs=1e-12)
+    early["outcome"] = "time limit"
+    e = case_errors(early, early_log, fom, t, hook)
+    assert e["diverged"]
+    missing = np.zeros(t.size)
+    missing[-10:] = hook[-10:]
+    window = t >= 0.1
+    assert e["hook_load_nrmse"] == pytest.approx(np.sqrt(np.mean(missing[window] ** 2)) / hook[window].max())
+
+
 def _one_beam(area_m2=2.5e-3):
     from fullorder.model import BeamSet
     one = np.ones(1)
