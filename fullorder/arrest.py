@@ -34,7 +34,8 @@ from .elements.beam import max_stress_Pa
 from .elements.rotation import rot_log
 from .integrators.generalized_alpha import generalized_alpha, hht, newmark
 from .interface import InterfaceProbe
-from .model import E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN, FEModel, FEState, ModelBuilder, new_state, transfer_state
+from .model import (E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN, BeamSet, FEModel, FEState, ModelBuilder, new_state,
+                    transfer_state)
 from .solver import Solver
 
 GRAVITY_MPS2 = 9.80665
@@ -383,6 +384,10 @@ class ArrestRun:
         wrench = np.zeros(6)
         user = np.zeros(self.built.model.n_dof)
         snap = (max(1, int(round(self.snapshot_interval_s / self.dt))) if self.snapshot_interval_s else 0)
+        # The hook beams' end forces at every step, for the quasi-static stress (a 10 ms sample, as the
+        # snapshots keep, aliases the hook's ringing at hundreds of hertz into it).
+        hook_ends = np.zeros((n_max, len(self.built.hook_beams), 7)) if self.built.hook is not None else None
+        steps = 0
         wall0 = time.perf_counter()
         wall_engaged = None
         moved = False
@@ -406,6 +411,9 @@ class ArrestRun:
                 d = self.built.model.dof[self.built.body]
                 user[d[:3]], user[d[3:]] = force, moment
                 self.solver.step(self.st, user)
+            if hook_ends is not None:
+                hook_ends[k] = self.st.beam_force[self.built.hook_beams]
+            steps = k + 1
             body = self.body_state()
             g = self.built.group
             if t_engage is None:
@@ -435,8 +443,12 @@ class ArrestRun:
         if snap:
             self._snapshot()
         wall = time.perf_counter() - (wall_engaged if wall_engaged is not None else wall0)
-        return ArrestResult(self._summary(log[:rows], t_engage, x_engage, v_engage, t_stop, outcome, wall), log[:rows],
-                            self.setup, [seg.finish() for seg in self.snapshots])
+        summary = self._summary(log[:rows], t_engage, x_engage, v_engage, t_stop, outcome, wall)
+        if hook_ends is not None and steps > 0:
+            bm, order = self.built.model.beams, self.built.hook_beams
+            beams = BeamSet(*(np.ascontiguousarray(getattr(bm, f)[order]) for f in BeamSet._fields))
+            summary["max_hook_stress_quasi_static_MPa"] = quasi_static_stress_MPa(beams, hook_ends[:steps], self.dt)
+        return ArrestResult(summary, log[:rows], self.setup, [seg.finish() for seg in self.snapshots])
 
     def _snapshot(self) -> None:
         """Keep the full state and the element forces now (a new segment when the model changed)."""

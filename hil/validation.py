@@ -44,7 +44,8 @@ STRESS_PEAKS = ("max_hook_stress_MPa", "max_hook_stress_10hz_MPa", "max_hook_str
 def fullorder_quasi_static_stress_MPa(arr: dict, beams) -> float | None:
     """The full-order run's quasi-static hook stress [MPa] (quasi_static_stress_MPa) from its stored
     snapshots' beam end forces (arr: rom.dataset.read_run's arrays; beams: the hook's BeamSet), the
-    segments' samples put on one uniform grid; None for a run stored without them."""
+    segments' samples put on one uniform grid; None for a run stored without them. For datasets made
+    before the summary kept the stress of every step: their 10 ms samples alias the hook's ringing."""
     groups = sorted({k.split("/")[1] for k in arr if k.startswith("snapshots/") and k.endswith("/beam_force")}, key=int)
     if not groups:
         return None
@@ -152,16 +153,21 @@ def validate_rom(cfg: Config, rom, data_dir, fullorder_cases: int = 1, progress=
         res = run_trap_rom(case_cfg, handover, rom)
         diag, cols = arr["diagnostics"], arr["diagnostics:columns"]
         # From the stored history, as the summary takes it (datasets made before the summary had it).
+        # The quasi-static stress: the full-order run's own, from every step's end forces; datasets made
+        # before 2026-12-25 have only their 10 ms snapshots, which alias the hook's ringing into it.
+        qs_from = "steps" if fom.get("max_hook_stress_quasi_static_MPa") is not None else "snapshots"
         fom = {**fom, "max_hook_stress_10hz_MPa": peak_stress_10hz_MPa(diag[:, cols.index("hook_stress_Pa")],
                                                                        float(np.median(np.diff(arr["t_s"])))),
-               "max_hook_stress_quasi_static_MPa": fullorder_quasi_static_stress_MPa(arr, rom.hook.stress.beams)}
+               "max_hook_stress_quasi_static_MPa": fom.get("max_hook_stress_quasi_static_MPa")
+               if qs_from == "steps" else fullorder_quasi_static_stress_MPa(arr, rom.hook.stress.beams)}
         res.summary["max_hook_stress_quasi_static_MPa"] = rom_quasi_static_stress_MPa(rom, res)
         errors = case_errors(res.summary, res.log, fom, arr["t_s"], diag[:, cols.index("hook_load_N")])
         case = {"run_id": rid, "conditions": run["conditions"], "errors": errors,
                 "rom": {k2: res.summary[k2] for k2 in ("outcome", "peak_hook_load_kN", "peak_hook_load_10hz_kN",
                                                         "stopping_distance_m", *STRESS_PEAKS, *GEAR_PEAKS)},
-                "fullorder": {k2: fom[k2] for k2 in ("outcome", "peak_hook_load_kN", "peak_hook_load_10hz_kN",
-                                                      "stopping_distance_m", *STRESS_PEAKS, *GEAR_PEAKS)},
+                "fullorder": {**{k2: fom[k2] for k2 in ("outcome", "peak_hook_load_kN", "peak_hook_load_10hz_kN",
+                                                         "stopping_distance_m", *STRESS_PEAKS, *GEAR_PEAKS)},
+                              "quasi_static_stress_from": qs_from},
                 "envelope_frames_outside": res.summary["envelope"]["frames_outside_total"],
                 "arrest_failed_frames": res.summary["envelope"]["arrest"].get("failed_frames", 0),
                 "rom_wall_s": res.summary["wall_s"],

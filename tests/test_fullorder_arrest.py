@@ -66,6 +66,33 @@ def test_table5_peak_load_and_stopping_distance_match_mil_std_2066(table5):
     assert s["stopping_distance_m"] == pytest.approx(69.0, rel=0.10)
 
 
+def test_the_quasi_static_hook_stress_takes_every_steps_end_forces_where_a_10_ms_sample_aliases(cfg):
+    """Through the catch (the Table 5 case to 0.3 s after it) the summary's quasi-static hook stress
+    is that of the hook beams' end forces at every step; sampled every 10 ms, as the datasets'
+    snapshots are, the hook's ringing at hundreds of hertz aliases into the 10 Hz band and moves it
+    by more than 5 % with the sampling's phase."""
+    from fullorder.arrest import quasi_static_stress_MPa
+    from fullorder.model import BeamSet
+
+    short = cfg.with_value("scenario", "arrest.time_limit_s", 0.95)
+    h = handover_at_threshold(short)
+    run = ArrestRun(arrest_setup(short), h.pose, loads=FlightModelLoads(build_airframe(short), h, 1.0),
+                    snapshot_interval_s=arrest_setup(short).arrest["dt_s"])
+    res = run.run()
+    assert res.summary["engaged"] and res.summary["t_engage_s"] < 0.7
+    seg = res.snapshots[0]
+    order = run.built.hook_beams
+    beams = BeamSet(*(np.ascontiguousarray(getattr(run.built.model.beams, f)[order]) for f in BeamSet._fields))
+    ends = np.ascontiguousarray(seg.arrays["beam_force"][1:][:, order])  # after each step (row 0: before the first)
+    dt = run.dt
+    every_step = quasi_static_stress_MPa(beams, ends, dt)
+    assert res.summary["max_hook_stress_quasi_static_MPa"] == pytest.approx(every_step, rel=1e-9)
+    k = int(round(0.01 / dt))
+    sampled = [quasi_static_stress_MPa(beams, np.ascontiguousarray(ends[off::k]), k * dt) for off in range(0, k, 10)]
+    assert (max(sampled) - min(sampled)) / every_step > 0.05
+    assert min(sampled) > every_step  # here every phase reads high: 427-459 against 404 MPa
+
+
 def test_trap_energy_balances(table5):
     """Kinetic energy at engagement + work of thrust, aero and gravity = dissipated (engine, dampers,
     tires, friction) + what remains stored and moving, within 2 %."""
