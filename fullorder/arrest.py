@@ -34,8 +34,8 @@ from .elements.beam import max_stress_Pa
 from .elements.rotation import rot_log
 from .integrators.generalized_alpha import generalized_alpha, hht, newmark
 from .interface import InterfaceProbe
-from .model import (E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN, BeamSet, FEModel, FEState, ModelBuilder, new_state,
-                    transfer_state)
+from .model import (E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN, FEModel, FEState, ModelBuilder, beam_subset,
+                    new_state, transfer_state)
 from .solver import Solver
 
 GRAVITY_MPS2 = 9.80665
@@ -445,8 +445,7 @@ class ArrestRun:
         wall = time.perf_counter() - (wall_engaged if wall_engaged is not None else wall0)
         summary = self._summary(log[:rows], t_engage, x_engage, v_engage, t_stop, outcome, wall)
         if hook_ends is not None and steps > 0:
-            bm, order = self.built.model.beams, self.built.hook_beams
-            beams = BeamSet(*(np.ascontiguousarray(getattr(bm, f)[order]) for f in BeamSet._fields))
+            beams = beam_subset(self.built.model.beams, self.built.hook_beams)
             summary["max_hook_stress_quasi_static_MPa"] = quasi_static_stress_MPa(beams, hook_ends[:steps], self.dt)
         return ArrestResult(summary, log[:rows], self.setup, [seg.finish() for seg in self.snapshots])
 

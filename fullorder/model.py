@@ -120,6 +120,11 @@ class BeamSet(NamedTuple):
     exact_tangent: np.ndarray  # (n,) bool: full central-difference tangent, else the cheap one (elements/beam.py)
 
 
+def beam_subset(beams: BeamSet, order) -> BeamSet:
+    """The beams at indices `order` of a BeamSet, in that order (contiguous copies)."""
+    return BeamSet(*(np.ascontiguousarray(getattr(beams, f)[order]) for f in BeamSet._fields))
+
+
 class RigidBodySet(NamedTuple):
     """Rigid bodies on 6-dof nodes: rotational inertia about the node, body frame (elements/rigid_body.py)."""
     nodes: np.ndarray         # (n,) int

@@ -72,7 +72,7 @@ def test_the_quasi_static_hook_stress_takes_every_steps_end_forces_where_a_10_ms
     snapshots are, the hook's ringing at hundreds of hertz aliases into the 10 Hz band and moves it
     by more than 5 % with the sampling's phase."""
     from fullorder.arrest import quasi_static_stress_MPa
-    from fullorder.model import BeamSet
+    from fullorder.model import beam_subset
 
     short = cfg.with_value("scenario", "arrest.time_limit_s", 0.95)
     h = handover_at_threshold(short)
@@ -82,7 +82,7 @@ def test_the_quasi_static_hook_stress_takes_every_steps_end_forces_where_a_10_ms
     assert res.summary["engaged"] and res.summary["t_engage_s"] < 0.7
     seg = res.snapshots[0]
     order = run.built.hook_beams
-    beams = BeamSet(*(np.ascontiguousarray(getattr(run.built.model.beams, f)[order]) for f in BeamSet._fields))
+    beams = beam_subset(run.built.model.beams, order)
     ends = np.ascontiguousarray(seg.arrays["beam_force"][1:][:, order])  # after each step (row 0: before the first)
     dt = run.dt
     every_step = quasi_static_stress_MPa(beams, ends, dt)

@@ -29,7 +29,7 @@ import numpy as np
 from numba import njit
 
 from fullorder.elements.beam import _global_force, _local_force, max_stress_Pa
-from fullorder.model import BeamSet
+from fullorder.model import BeamSet, beam_subset
 
 N_YOKE_LOADS = 6  # the yoke's force and moment, hook basis
 N_STRESS_INPUTS = 15  # hook_stress_Pa's inputs: the swings (6), the pull, the deck's force, gravity (3 each)
@@ -76,7 +76,7 @@ def hook_stress_model(built, hook_parts, pivot_b: np.ndarray, deployed_rad: floa
     n_y = parts.count("y_frame")
     if parts[:n_y] != ["y_frame"] * n_y:
         raise ValueError("hook stress: the hook's Y-frame beams must come first")
-    beams = BeamSet(*(np.ascontiguousarray(getattr(bm, f)[order]) for f in BeamSet._fields))
+    beams = beam_subset(bm, order)
     basis = _basis(deployed_rad)
     lugs, yoke = set(hook_parts.lugs), hook_parts.yoke
     y_nodes = sorted({int(n) for n in beams.nodes[:n_y].ravel()} - lugs)
