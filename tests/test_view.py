@@ -238,6 +238,32 @@ def test_in_lockstep_a_stalled_logger_holds_the_loop_and_loses_no_frame(tmp_path
     assert len(t_loop) == res["frames"]
 
 
+
+@pytest.mark.skipif(not hasattr(os, "SCHED_IDLE"), reason="SCHED_IDLE is Linux's")
+def test_the_logger_starts_beside_busy_cores_and_then_runs_every_thread_at_idle_priority(tmp_path):
+    """A spinning process on every core: the logger still starts (at SCHED_IDLE from its first line
+    it had not after 120 s), and once ready every one of its threads, rerun's included, is
+    SCHED_IDLE."""
+    import subprocess
+    import sys
+
+    scene = Scene.from_config(load_config())
+    hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(os.cpu_count() or 1)]
+    try:
+        t0 = time.monotonic()
+        view = LiveView(ViewOptions(rrd=str(tmp_path / "busy.rrd")), scene, 1e-3)
+        started_s = time.monotonic() - t0
+        tasks = os.listdir(f"/proc/{view._proc.pid}/task")
+        policies = [os.sched_getscheduler(int(tid)) for tid in tasks]
+    finally:
+        for hog in hogs:  # before the close: an idle logger flushes only once the cores are free
+            hog.kill()
+            hog.wait()
+    view.close()
+    print(f"started in {started_s:.1f} s beside {len(hogs)} busy cores")
+    assert started_s < 60.0
+    assert len(tasks) > 1 and policies == [os.SCHED_IDLE] * len(tasks)
+
 def _stage_allocations(view, plant, cmd, frames=1000):
     allocs = 0
     for _ in range(frames):

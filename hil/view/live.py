@@ -164,11 +164,16 @@ def rows_to_tracks(rows: np.ndarray, scene: Scene) -> Tracks:
 
 
 def _idle_priority() -> None:
-    """This thread and those it starts: SCHED_IDLE where the platform has it, else nice 19."""
-    if hasattr(os, "SCHED_IDLE"):
-        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
-    else:
+    """Every thread of this process, and those they start: SCHED_IDLE where the platform has it
+    (Linux: per thread), else nice 19."""
+    if not hasattr(os, "SCHED_IDLE"):
         os.nice(19)
+        return
+    for tid in os.listdir("/proc/self/task"):
+        try:
+            os.sched_setscheduler(int(tid), os.SCHED_IDLE, os.sched_param(0))
+        except ProcessLookupError:  # a thread that ended meanwhile
+            pass
 
 
 def _ring_columns(scene: Scene) -> int:
@@ -178,19 +183,21 @@ def _ring_columns(scene: Scene) -> int:
 def _logger_main(ring_name: str, count_name: str, capacity: int, opts: ViewOptions, scene: Scene,
                  grpc_url: str | None, events, error_path: str) -> None:
     """The logger process: every FLUSH_S, the rows staged since the last batch into the recording.
-    It and its threads (rerun's batcher and sinks, started after this) run under SCHED_IDLE, so
-    that they take a core only when the loop and the flight controller leave it idle. It ignores
+    Once its recording is set up, it and its threads (rerun's batcher and sinks) run under
+    SCHED_IDLE, so that they take a core only when the loop and the flight controller leave it idle.
+    The setup runs at normal priority, a bounded piece of work, so that a busy machine cannot starve
+    the start (at SCHED_IDLE beside two busy cores it had not started after 120 s). It ignores
     SIGINT and SIGTERM (a signal to the run's process group stops the loop, which then stops it in
     order), finishes when the loop asks or dies, and leaves what went wrong in error_path."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    _idle_priority()
     parent = os.getppid()
     ring_shm, count_shm = shared_memory.SharedMemory(ring_name), shared_memory.SharedMemory(count_name)
     try:
         ring = np.ndarray((capacity, _ring_columns(scene)), dtype=np.float64, buffer=ring_shm.buf)
         count = np.ndarray((5,), dtype=np.int64, buffer=count_shm.buf)
         rec = Recording(opts, scene, grpc_url, name="hil")
+        _idle_priority()
         count[K_READY] = 1
         done, dropped, sent_at = 0, 0, time.monotonic()
         while True:
