@@ -155,11 +155,13 @@ def validate_rom(cfg: Config, rom, data_dir, fullorder_cases: int = 1, progress=
         # From the stored history, as the summary takes it (datasets made before the summary had it).
         # The quasi-static stress: the full-order run's own, from every step's end forces; datasets made
         # before 2026-12-25 have only their 10 ms snapshots, which alias the hook's ringing into it.
-        qs_from = "steps" if fom.get("max_hook_stress_quasi_static_MPa") is not None else "snapshots"
+        qs_MPa = fom.get("max_hook_stress_quasi_static_MPa")
+        qs_from = "steps" if qs_MPa is not None else "snapshots"
+        if qs_MPa is None:
+            qs_MPa = fullorder_quasi_static_stress_MPa(arr, rom.hook.stress.beams)
         fom = {**fom, "max_hook_stress_10hz_MPa": peak_stress_10hz_MPa(diag[:, cols.index("hook_stress_Pa")],
                                                                        float(np.median(np.diff(arr["t_s"])))),
-               "max_hook_stress_quasi_static_MPa": fom.get("max_hook_stress_quasi_static_MPa")
-               if qs_from == "steps" else fullorder_quasi_static_stress_MPa(arr, rom.hook.stress.beams)}
+               "max_hook_stress_quasi_static_MPa": qs_MPa}
         res.summary["max_hook_stress_quasi_static_MPa"] = rom_quasi_static_stress_MPa(rom, res)
         errors = case_errors(res.summary, res.log, fom, arr["t_s"], diag[:, cols.index("hook_load_N")])
         case = {"run_id": rid, "conditions": run["conditions"], "errors": errors,

@@ -238,7 +238,6 @@ def test_in_lockstep_a_stalled_logger_holds_the_loop_and_loses_no_frame(tmp_path
     assert len(t_loop) == res["frames"]
 
 
-
 @pytest.mark.skipif(not hasattr(os, "SCHED_IDLE"), reason="SCHED_IDLE is Linux's")
 def test_the_logger_starts_beside_busy_cores_and_then_runs_every_thread_at_idle_priority(tmp_path):
     """A spinning process on every core: the logger still starts (at SCHED_IDLE from its first line
@@ -260,9 +259,9 @@ def test_the_logger_starts_beside_busy_cores_and_then_runs_every_thread_at_idle_
             hog.kill()
             hog.wait()
     view.close()
-    print(f"started in {started_s:.1f} s beside {len(hogs)} busy cores")
     assert started_s < 60.0
     assert len(tasks) > 1 and policies == [os.SCHED_IDLE] * len(tasks)
+
 
 def _stage_allocations(view, plant, cmd, frames=1000):
     allocs = 0
