@@ -1,10 +1,11 @@
 """The lumped components (rom/lumped): the arresting gear's momentum balance of its cables and
 crosshead, quasi-static equilibrium with the engine and symmetry of a centred pull, no force
 before the throat reaches the wire, the slide through the throat, the pendant's transverse waves
-against the wave equation, and no allocation in steady-state stepping; the landing gears
+against the wave equation, the wire supports under them, and no allocation in steady-state
+stepping; the landing gears
 against the full-order gears on the same prescribed touchdown; the struck string's pull at the catch
-against Smith's solution; the hook's swing and stress against
-the full-order hook on the same prescribed airframe path and pull."""
+against Smith's solution; the hook's swing, stress and what it passes on to the airframe against
+the full-order hook on the same prescribed airframe path and pull, and its momentum at a deck strike."""
 
 import math
 
@@ -202,6 +203,45 @@ def test_a_caught_pendant_pulls_as_a_struck_string_until_its_modes_hold_the_kink
     assert np.all(st.pickup > 0.0)
 
 
+def _lowest_rope(m, st, throat_z_m):
+    """How far below its rest height [m] the lower of the two sides' ropes sags (chord and modes)."""
+    sigma = np.linspace(0.0, 1.0, 129)
+    shape = np.sin(np.outer(np.arange(1, PENDANT_MODES + 1) * np.pi, sigma))
+    return max(float(np.max(sigma * (throat_z_m - m.sheave_z_m) + st.modes[s, :, 2] @ shape)) for s in range(2))
+
+
+@pytest.mark.parametrize("supports", [True, False])
+def test_the_wire_supports_hold_the_pendant_up_when_the_throat_comes_back_down(supports):
+    """Caught at 55 m/s, the throat lifts the pendant 0.5 m in 0.1 s and puts it back at its rest
+    height by 0.2 s (the upswing after a catch, as on the held-out landings): the rope's waves swing on
+    below the rest height, where the full-order pendant rests on its wire supports. With the supports
+    the lowest point stays within 8 cm of the rest height (measured 6.6 cm: the configured 1e5 N/m a
+    node every 0.5 m, the rope 6.8 cm above the deck) and over the next 0.1 s the rope pulls the throat
+    up (12 kN); without them it swung 0.34 m below (0.27 m into the deck) and pulled it down (14 kN)."""
+    m, pos, vel = _throat_path(400, 55.0, 20.0, 0.0)
+    if not supports:
+        m = m._replace(support_N_m2=0.0)
+    t = np.arange(400) * FRAME_S
+    lift = np.where(t < 0.2, 0.5 * np.sin(np.pi * t / 0.2), 0.0)
+    pos[:, 2] -= lift
+    vel[:, 2] = -np.gradient(lift, FRAME_S)
+    st = new_lumped_state(m)
+    depth, force = np.zeros(400), np.zeros((400, 3))
+    for k in range(400):
+        if np.isnan(st.wire_x[0]) and pos[k, 0] > WIRE_X_M:
+            lumped_engage(m, st, WIRE_X_M, pos[k])
+        lumped_arrest_step(m, st, pos[k], vel[k], FRAME_S, force[k])
+        depth[k] = _lowest_rope(m, st, pos[k, 2])
+    after = t >= 0.2
+    down = (t >= 0.2) & (t < 0.3)
+    if supports:
+        assert depth.max() < 0.08
+        assert force[down, 2].mean() < 0.0  # up (z down)
+    else:
+        assert depth[after].max() > 0.3
+        assert force[down, 2].mean() > 0.0
+
+
 def test_lumped_stepping_allocates_nothing_in_steady_state():
     def allocations(n):
         m, pos, vel = _throat_path(n, 60.0, 25.0, 2.0)
@@ -319,10 +359,54 @@ def test_a_hook_in_the_air_rests_on_its_stop_and_a_pulled_hook_lines_up_with_its
     c, s = np.cos(st.angle[0]), np.sin(st.angle[0])
     balance = m.throat_m * (s * pull[0] + c * pull[2]) + m.first_moment_kg_m * m.gravity_mps2 * c + hold
     assert abs(balance) < 1e-3 * lever
-    # The airframe gets the pull at the pivot and the hold-down's reaction: no other moment.
+    # The airframe gets the pull and the hook's weight at the pivot and the hold-down's reaction: no
+    # other moment (the hook at rest).
     w, arm = st.wrench, m.pivot_b
-    np.testing.assert_allclose(w[:3], pull, rtol=1e-12)
-    np.testing.assert_allclose(w[3:], np.cross(arm, pull) - np.array([0.0, hold, 0.0]), rtol=0, atol=1e-6 * lever)
+    through = pull + np.array([0.0, 0.0, m.mass_kg * m.gravity_mps2])
+    np.testing.assert_allclose(w[:3], through, rtol=1e-9)
+    np.testing.assert_allclose(w[3:], np.cross(arm, through) - np.array([0.0, hold, 0.0]), rtol=0, atol=1e-6 * lever)
+
+
+def test_the_pivot_passes_on_the_deck_impulse_less_the_hooks_swing_momentum():
+    """An airframe sinking at 3 m/s with its hook down: the deck strikes the point up, the hook swings
+    up, and what the airframe gets through the pivot is the deck's impulse and the hook's weight less
+    the rate of the hook's momentum (the airframe carries the hook): to the step, the two bodies'
+    momentum changes by the external impulses only. The deck's vertical impulse J and its friction
+    (mu J aft) at the point swing the hook up by J L (cos theta + mu sin theta) / I, and its centre of
+    mass takes J L cos(theta) (cos theta + mu sin theta) (first moment) / I of it upward: 1.23 J at the
+    deployed angle, so the pivot pushes the airframe down (measured: by 0.15 J, the hold-down's damper
+    holding some of the swing back), where a hook passing on the deck's force pushed it up by J."""
+    from hil.scenario.arrest import arrest_setup
+    from rom.lumped.hook import lumped_hook, new_hook_state
+
+    m = lumped_hook(arrest_setup(load_config()))
+    st = new_hook_state(m)
+    x = np.zeros(13)
+    x[6], x[3], x[5] = 1.0, 60.0, 3.0
+    c, s = np.cos(m.deployed_rad), np.sin(m.deployed_rad)
+    x[2] = -(m.pivot_b[2] + m.point_m * s) - 0.01  # the point 10 mm above the deck
+    n = 40
+    force, deck_z, momentum_z = np.zeros((n, 3)), np.zeros(n), np.zeros(n + 1)
+    momentum_z[0] = m.first_moment_kg_m * c * st.angle[1]
+    for k in range(n):
+        lumped_hook_step(m, st, x, np.eye(3), np.zeros(3), FRAME_S)
+        force[k], deck_z[k] = st.wrench[:3], -st.deck_N[0]
+        th, om = st.angle[0], st.angle[1]
+        momentum_z[k + 1] = m.first_moment_kg_m * np.cos(th) * om
+        x[2] += x[5] * FRAME_S
+    struck = np.flatnonzero(deck_z < 0.0)
+    assert struck.size > 0
+    strike = slice(struck[0], struck[0] + np.argmax(deck_z[struck[0]:] == 0.0))
+    j_N_s = -deck_z[strike].sum() * FRAME_S
+    assert j_N_s > 100.0  # the strike: up on the point
+    weight_N = m.mass_kg * m.gravity_mps2
+    # The two bodies' vertical momentum: the airframe's impulse = the deck's + the weight's - the hook's change.
+    balance = (deck_z + weight_N) * FRAME_S - np.diff(momentum_z)
+    np.testing.assert_allclose(force[:, 2] * FRAME_S, balance, rtol=0, atol=1e-9 * j_N_s)
+    passed = force[strike, 2].sum() * FRAME_S - weight_N * FRAME_S * (strike.stop - strike.start)
+    swing_share = m.first_moment_kg_m * m.point_m * c * (c + m.deck_friction * s) / m.inertia_kg_m2
+    assert swing_share == pytest.approx(1.23, abs=0.01)
+    assert 0.05 * j_N_s < passed < (swing_share - 1.0) * j_N_s  # down (z down), less than the rigid strike's share
 
 
 def test_a_hook_pulled_sideways_swings_into_its_pull_and_rings_at_its_pendulum_frequency():
@@ -448,6 +532,18 @@ def test_the_lumped_hooks_stress_follows_the_full_order_hook_through_its_upswing
     assert rom.max() == pytest.approx(fom.max(), rel=0.03)
     pulled = t > cond["throat_force_on_s"]
     assert np.abs(rom - fom)[pulled].max() < 0.06 * fom.max()
+    # What the airframe gets: the full-order hook's force and pitching moment, window by window, in
+    # the air (its weight and the hold-down's moment) and through the upswing (the pull less the
+    # swinging hook's d'Alembert force). Measured: once pulled, the force within 0.5 % and the pitching
+    # moment within 2.1 %; in the air 6.5 % and 23 % (1.41 against 1.83 kN m s, the full-order hook
+    # settling on its stop). A hook passing on the pull alone: 22 % and 27 % off in pitch, nothing in the air.
+    lumped, wrench = run["wrench"], run["fom_wrench"]
+    for lo, hi in ((0.0, 0.1), (0.18, 0.3), (0.3, 0.5), (0.5, 0.8)):
+        w = (t >= lo) & (t < hi)
+        rom_J, fom_J = np.trapezoid(lumped[w], t[w], axis=0), np.trapezoid(wrench[w], t[w], axis=0)
+        tol = (0.1, 0.3) if lo == 0.0 else (0.02, 0.03)
+        assert np.linalg.norm(rom_J[:3] - fom_J[:3]) < tol[0] * np.linalg.norm(fom_J[:3]), (lo, rom_J, fom_J)
+        assert rom_J[4] == pytest.approx(fom_J[4], rel=tol[1]), (lo, rom_J[4], fom_J[4])
 
 
 @njit

@@ -235,7 +235,9 @@ def test_a_wire_is_caught_where_the_throat_crosses_it_on_the_deck_and_pulls_thro
         x[0] = cg_x
         ground_frame(rom, st, k * 1e-3, x, r)
         k += 1
-    assert st.engaged[0] == 0 and st.next_wire[0] == 1 and not st.component_wrench[3, :3].any()  # no pull, no deck
+    assert st.engaged[0] == 0 and st.next_wire[0] == 1 and st.hook.deck_N[0] == 0.0
+    weight = np.array([0.0, 0.0, rom.hook.mass_kg * rom.hook.gravity_mps2])  # no pull, no deck: the hook's
+    assert np.linalg.norm(st.component_wrench[3, :3] - weight) < 0.2 * weight[2]  # weight, settling on its stop
     x[2] = -2.2  # the throat on the deck
     for cg_x in np.arange(22.0, 27.3, 0.06):
         x[0] = cg_x
@@ -249,7 +251,8 @@ def test_a_wire_is_caught_where_the_throat_crosses_it_on_the_deck_and_pulls_thro
         x[0] = 27.32 + 0.06 * j
         ground_frame(rom, st, (k + j) * 1e-3, x, r)
     w = st.component_wrench[3]
-    assert w[0] < -1e4 and st.diag[DIAG["hook_load_N"]] == pytest.approx(np.linalg.norm(w[:3]))
+    # The pull, with the hook's weight and its swing's d'Alembert force (0.1 kN of 436 kN here).
+    assert w[0] < -1e4 and st.diag[DIAG["hook_load_N"]] == pytest.approx(np.linalg.norm(w[:3]), rel=1e-3)
     # Through the pivot: about it, only the hold-down damper's reaction (pitch) is left in a centred pull.
     about_pivot = w[3:] - np.cross(r @ np.array(GEOMETRY.pivot_b), w[:3])
     assert abs(about_pivot[0]) < 1e-6 * np.linalg.norm(w[3:]) and abs(about_pivot[2]) < 1e-6 * np.linalg.norm(w[3:])

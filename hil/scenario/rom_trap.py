@@ -35,15 +35,15 @@ _ATTACHED: dict[str, tuple[float, np.ndarray]] = {}  # configuration digest -> _
 
 
 def _attached_share(cfg: Config, handover: Handover) -> tuple[float, np.ndarray]:
-    """Mass [kg] and inertia about the CG [kg m^2, body frame] of the gears' unsprung parts, which the
-    gear ROMs carry (the full-order model's split, so both backends fly the same airframe; the hook's
-    mass stays with the airframe: rom/lumped/hook.py).
+    """Mass [kg] and inertia about the CG [kg m^2, body frame] of the gears' unsprung parts and the
+    hook, which the gear ROMs and the lumped hook carry (the full-order model's split, so both
+    backends fly the same airframe).
     A property of the configuration alone (the body-frame share does not depend on the pose: tested),
     so it is built once per configuration."""
     key = cfg.digest()
     if key not in _ATTACHED:
         try:
-            built = build_model(arrest_setup(cfg), handover.pose, -1, 0.0, True, parts=GEAR_NAMES)
+            built = build_model(arrest_setup(cfg), handover.pose, -1, 0.0, True, parts=(*GEAR_NAMES, "hook"))
         except ValueError as exc:  # geometry or parameters the builders reject
             raise ConfigError(f"full-order model (the ROM backend takes its gear masses): {exc}") from None
         r0 = handover.pose.attitude

@@ -15,9 +15,14 @@ body +y), a rigid bar of the full-order shank's and point's inertia about the hi
 the deck's force on the point, the weight and the centring spring and its stops; under a pull it
 lines up with it (soft as the spring is, the swing rings at about 20 Hz under 100 kN and more), and
 the swing moves the throat and the point sideways off the body's x-z plane (the full-order throat
-by up to 0.34 m at a catch 5.8 m off the centreline). The hook's mass rides with the airframe's (the
-airframe carries it). Its stress (lumped_hook_stress_Pa): the full-order hook's beams under the
-frame's loads and motion (hook_stress.py).
+by up to 0.34 m at a catch 5.8 m off the centreline). The hook's mass is its own, as the full-order
+model splits the aircraft (the airframe carries the rest: hil/scenario/rom_trap.py), so what the
+pivot passes on is the forces on the hook and its weight less the rate of its momentum: in its
+swings relative to the airframe (_swing_momentum), and as the airframe carries it (over the last
+frame; the hook is 0.5 % of the aircraft's mass). Struck up by the deck, the point swings the hook up
+and the pivot pushes the airframe down; a hook passing on the deck's force pushed it up. Its stress
+(lumped_hook_stress_Pa): the full-order hook's beams under the frame's loads and motion
+(hook_stress.py).
 
 Frame: the landing-area frame (z down, deck at z = 0).
 """
@@ -51,6 +56,7 @@ class LumpedHook(NamedTuple):
     deployed_rad: float        # the down stop
     inertia_kg_m2: float       # about the pivot's pitch axis
     first_moment_kg_m: float   # mass times the distance from the pivot to the hook's centre of mass
+    mass_kg: float             # the hook's
     hold_preload_N_m: float
     hold_stiffness_N_m_rad: float
     hold_damping_N_m_s: float
@@ -74,6 +80,8 @@ class LumpedHookState(NamedTuple):
     stress_inputs: np.ndarray  # (N_STRESS_INPUTS,) the last step's, for hook_stress.py: its swings and
                                # loads (body frame; the deck's force the step's mean)
     stress_work: HookStressWork
+    carried: np.ndarray    # (4,) the hook's momentum [kg m/s, frame] as the airframe carries it (swings
+                           # aside) at the last frame's start; then 1 once it holds one
 
 
 def lumped_hook(setup) -> LumpedHook:
@@ -88,13 +96,14 @@ def lumped_hook(setup) -> LumpedHook:
     pivot = np.asarray(ah["pivot_m"], float)
     lo, hi = built.node_ranges["hook"]
     yoke = float(h["geometry"]["y_frame_length_m"])
-    inertia = first = swing_inertia = swing_first = 0.0
+    inertia = first = swing_inertia = swing_first = total = 0.0
     for k in range(lo, hi):
         d = fe.dof[k]
         if d[0] < 0:
             continue
         r = fe.x0[k] - pivot
         m = fe.mass[d[0]]
+        total += m
         inertia += m * (r[0] ** 2 + r[2] ** 2) + (fe.mass[d[4]] if d[4] >= 0 else 0.0)
         along = math.hypot(r[0], r[2])
         first += m * along
@@ -106,7 +115,7 @@ def lumped_hook(setup) -> LumpedHook:
     return LumpedHook(pivot, ah["length_m"] - h["geometry"]["throat_from_point_m"], float(ah["length_m"]), yoke,
                       swing_inertia, swing_first, float(ce["stiffness_N_m_rad"]), float(ce["damping_N_m_s"]),
                       math.radians(ce["limit_deg"]), float(ce["stop_stiffness_N_m_rad"]),
-                      math.radians(ah["deployed_angle_deg"]), inertia, first, hd["preload_N_m"],
+                      math.radians(ah["deployed_angle_deg"]), inertia, first, total, hd["preload_N_m"],
                       hd["stiffness_N_m_rad"], hd["damping_N_m_s"], hd["stop_stiffness_N_m_rad"],
                       con["deck_stiffness_N_m"], con["deck_damping_N_s_m2"], con["deck_friction"],
                       float(fe.gravity[2]), SUBSTEP_S,
@@ -116,7 +125,7 @@ def lumped_hook(setup) -> LumpedHook:
 
 def new_hook_state(m: LumpedHook) -> LumpedHookState:
     return LumpedHookState(np.array([m.deployed_rad, 0.0, 0.0, 0.0]), np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(1),
-                           np.zeros(N_STRESS_INPUTS), new_hook_stress_work(m.stress))
+                           np.zeros(N_STRESS_INPUTS), new_hook_stress_work(m.stress), np.zeros(4))
 
 
 @njit(cache=True, inline="always")
@@ -137,6 +146,16 @@ def _hook_point(m, x, r, theta, rate, cos_psi, sin_psi, psi_rate, length, tau, o
     for i in range(3):
         out[i] = x[i] + tau * x[3 + i] + r[i, 0] * b0 + r[i, 1] * b1 + r[i, 2] * b2
         out[3 + i] = x[3 + i] + r[i, 0] * v0 + r[i, 1] * v1 + r[i, 2] * v2
+
+
+@njit(cache=True, inline="always")
+def _swing_momentum(m, theta, rate, psi, psi_rate):
+    """The hook's momentum [kg m/s, body frame] in its pitch swing theta at rate [rad/s] and the shank's
+    lateral swing psi at psi_rate [rad/s], relative to the airframe."""
+    c, s = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    lateral = m.swing_first_moment_kg_m * psi_rate
+    return m.first_moment_kg_m * s * rate + lateral * sp * c, lateral * cp, m.first_moment_kg_m * c * rate - lateral * sp * s
 
 
 @njit(cache=True, inline="always")
@@ -206,11 +225,25 @@ def lumped_hook_step(m, st, x, r, pull, dt):
     si[6], si[7], si[8], si[12], si[13], si[14] = px, py, pz, gx, gy, gz
     for i in range(3):
         si[9 + i] = r[0, i] * w[0] + r[1, i] * w[1] + r[2, i] * w[2]
+    p0x, p0y, p0z = _swing_momentum(m, th0, om0, psi, psi_rate)
     psi_rate += dt * ps / m.swing_inertia_kg_m2
     psi += dt * psi_rate
     st.angle[0], st.angle[1], st.angle[2], st.angle[3] = th, om, psi, psi_rate
+    # The swings' d'Alembert force on the airframe (frame mean, body frame then frame).
+    p1x, p1y, p1z = _swing_momentum(m, th, om, psi, psi_rate)
+    dx, dy, dz = (p0x - p1x) / dt, (p0y - p1y) / dt, (p0z - p1z) / dt
+    # The hook's weight, and its momentum as the airframe carries it: its rate over the last frame.
+    cx, cy, cz = m.mass_kg * m.pivot_b[0] - m.first_moment_kg_m * c0, m.mass_kg * m.pivot_b[1], \
+        m.mass_kg * m.pivot_b[2] + m.first_moment_kg_m * s0
+    wx, wy, wz = x[10], x[11], x[12]
+    ex, ey, ez = wy * cz - wz * cy, wz * cx - wx * cz, wx * cy - wy * cx
+    cm = st.carried
     for i in range(3):
-        w[i] += pull[i]
+        now = m.mass_kg * x[3 + i] + r[i, 0] * ex + r[i, 1] * ey + r[i, 2] * ez
+        w[i] += pull[i] + r[i, 0] * dx + r[i, 1] * dy + r[i, 2] * dz - (now - cm[i]) / dt * cm[3]
+        cm[i] = now
+    cm[3] = 1.0
+    w[2] += m.mass_kg * m.gravity_mps2
     # The forces through the pivot: their moment about the CG.
     pb = m.pivot_b
     ax = r[0, 0] * pb[0] + r[0, 1] * pb[1] + r[0, 2] * pb[2]
