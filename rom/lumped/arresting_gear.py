@@ -32,9 +32,13 @@ kink in the first milliseconds, when it is shorter than their half wavelengths (
 that long each side pulls the throat as a string at rest struck at the throat's speed across it
 (smith_impact, Smith's solution; at 51 m/s its tension is 140 kN and the pull of both sides 90 kN
 from the first millisecond, where the modes' ramps up over 10 ms), handing over to the modes as the
-kink runs L / 8 (_pickup, about 13 ms). One model serves every wire of a carrier (they share the
-configuration). Explicit symplectic Euler at SUBSTEP_S for the cables and
-the crosshead (on the held-out landings' throat paths the 10 Hz hook load is the same from 1e-4 to
+kink runs L / 8 (_pickup, about 13 ms). The wire supports hold the rope up off the deck
+(pendant_supports: the full-order pendant's per-node supports as a stiffness per length): as the
+throat comes back down after its upswing the rope's waves would otherwise swing on below the deck,
+into it, and pull the throat down where the full-order rope, lying on its supports, pulls it up.
+One model serves every wire of a carrier (they share the configuration). Explicit symplectic Euler
+at SUBSTEP_S for the cables and the crosshead (on the held-out landings' throat paths the 10 Hz
+hook load is the same from 1e-4 to
 5e-4 s), once a step for the modes; the tensions reported are their means over the frame (a
 tension-only contact resolved at the substep makes the last substep's value a biased sample).
 
@@ -55,6 +59,7 @@ from fullorder.elements.segment_contact import capstan_move, capstan_ratio
 SUBSTEP_S = 5.0e-4
 PENDANT_MODES = 8    # transverse sine modes per pendant side (the 10 Hz hook load within 0.1 % of 12 modes')
 MIN_WAVE_TENSION_N = 1.0e3  # a slack side's modes keep this much tension (a finite wave speed)
+FLOOR_POINTS = 4 * PENDANT_MODES  # places along a side where the wire supports hold its rope up
 
 
 class LumpedArrestingGear(NamedTuple):
@@ -80,6 +85,7 @@ class LumpedArrestingGear(NamedTuple):
     throat_friction: float     # mu of the pendant in the throat (hook.toml contact.cable_friction)
     pendant_kg_m: float        # the pendant's linear density [kg/m], for its transverse waves
     pendant_ea_N: float        # the pendant's axial stiffness EA [N]
+    support_N_m2: float        # the wire supports' stiffness under the pendant [N/m per m of rope]
 
 
 class LumpedArrestState(NamedTuple):
@@ -142,7 +148,8 @@ def lumped_arresting_gear(gear: dict, throat_friction: float, substep_s: float =
         p["axial_damping_N_s"] / side, pc["axial_stiffness_N"] / bars, pc["axial_damping_N_s"] / bars, mass,
         crosshead_kg, np.array(xs, float), np.array(fs, float),
         np.array(cs, float), np.array(rs, float), ea_l, grid[1:].copy(), force[1:].copy(), c[1:].copy(),
-        float(substep_s), rest, float(throat_friction), float(p["linear_density_kg_m"]), float(p["axial_stiffness_N"]))
+        float(substep_s), rest, float(throat_friction), float(p["linear_density_kg_m"]), float(p["axial_stiffness_N"]),
+        p["support_stiffness_N_m"] / p["fine_element_m"])
 
 
 def new_lumped_state(m: LumpedArrestingGear) -> LumpedArrestState:
@@ -265,6 +272,32 @@ def pendant_modes_step(a, a_rates, chord, length_m, length_rate, tension_N, kg_m
 
 
 @njit(cache=True, inline="always")
+def pendant_supports(a, a_rates, rest_z_m, throat_z_m, support_N_m2, kg_m, h):
+    """The wire supports under one side over h [s]: where its rope (the chord from its sheave at the
+    rest height rest_z_m to the throat at throat_z_m, frame z down [m], and the modes a (M, 3) [m]) is
+    below the rest height, they push it up by support_N_m2 [N/m per m of rope] of the depth, into the
+    modes' rates a_rates (sampled at FLOOR_POINTS places; the full-order pendant's per-node supports
+    as a stiffness per length)."""
+    m_count = a.shape[0]
+    for j in range(FLOOR_POINTS):
+        x = math.pi * (j + 0.5) / FLOOR_POINTS
+        s1, c1 = math.sin(x), math.cos(x)
+        depth = (throat_z_m - rest_z_m) * (j + 0.5) / FLOOR_POINTS
+        sk, ck = s1, c1  # sin, cos of (k + 1) x
+        for k in range(m_count):
+            depth += a[k, 2] * sk
+            sk, ck = sk * c1 + ck * s1, ck * c1 - sk * s1
+        if depth <= 0.0:
+            continue
+        # Mode k's share of a load per length f: 2 / (rho L) times its integral against sin((k + 1) x).
+        kick = -2.0 * h * support_N_m2 * depth / (kg_m * FLOOR_POINTS)
+        sk, ck = s1, c1
+        for k in range(m_count):
+            a_rates[k, 2] += kick * sk
+            sk, ck = sk * c1 + ck * s1, ck * c1 - sk * s1
+
+
+@njit(cache=True, inline="always")
 def pendant_shape(a, a_rates, chord, length_m, out):
     """One side's shape from its modes: out (5,) = the rope's length beyond the chord [m]
     (sum |a_m|^2 (m pi)^2 / 4L), its rate [m/s], and the rope's unit direction at the throat,
@@ -375,6 +408,7 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     for s in range(2):  # the modes at the step (their waves take 0.1 s to cross), under the last step's tensions
         side_modes, side_rates, side_work = modes[s], mode_rates[s], w[s]
         pendant_modes_kick(side_rates, throat_vel, last_vel)
+        pendant_supports(side_modes, side_rates, m.sheave_z_m, throat[2], m.support_N_m2, m.pendant_kg_m, dt)
         pendant_modes_step(side_modes, side_rates, side_work[5:8], side_work[8], side_work[9], tension[s],
                            m.pendant_kg_m, dt)
         pendant_shape(side_modes, side_rates, side_work[5:8], side_work[8], side_work[0:5])
