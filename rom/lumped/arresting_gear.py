@@ -86,6 +86,7 @@ class LumpedArrestingGear(NamedTuple):
     pendant_kg_m: float        # the pendant's linear density [kg/m], for its transverse waves
     pendant_ea_N: float        # the pendant's axial stiffness EA [N]
     support_N_m2: float        # the wire supports' stiffness under the pendant [N/m per m of rope]
+    support_sines: np.ndarray  # (FLOOR_POINTS, PENDANT_MODES) the modes' shapes at pendant_supports' places
 
 
 class LumpedArrestState(NamedTuple):
@@ -149,7 +150,8 @@ def lumped_arresting_gear(gear: dict, throat_friction: float, substep_s: float =
         crosshead_kg, np.array(xs, float), np.array(fs, float),
         np.array(cs, float), np.array(rs, float), ea_l, grid[1:].copy(), force[1:].copy(), c[1:].copy(),
         float(substep_s), rest, float(throat_friction), float(p["linear_density_kg_m"]), float(p["axial_stiffness_N"]),
-        p["support_stiffness_N_m"] / p["fine_element_m"])
+        p["support_stiffness_N_m"] / p["fine_element_m"],
+        np.sin(np.outer((np.arange(FLOOR_POINTS) + 0.5) / FLOOR_POINTS, np.arange(1, PENDANT_MODES + 1) * np.pi)))
 
 
 def new_lumped_state(m: LumpedArrestingGear) -> LumpedArrestState:
@@ -272,29 +274,22 @@ def pendant_modes_step(a, a_rates, chord, length_m, length_rate, tension_N, kg_m
 
 
 @njit(cache=True, inline="always")
-def pendant_supports(a, a_rates, rest_z_m, throat_z_m, support_N_m2, kg_m, h):
+def pendant_supports(a, a_rates, rest_z_m, throat_z_m, support_N_m2, kg_m, sines, h):
     """The wire supports under one side over h [s]: where its rope (the chord from its sheave at the
     rest height rest_z_m to the throat at throat_z_m, frame z down [m], and the modes a (M, 3) [m]) is
     below the rest height, they push it up by support_N_m2 [N/m per m of rope] of the depth, into the
-    modes' rates a_rates (sampled at FLOOR_POINTS places; the full-order pendant's per-node supports
-    as a stiffness per length)."""
-    m_count = a.shape[0]
-    for j in range(FLOOR_POINTS):
-        x = math.pi * (j + 0.5) / FLOOR_POINTS
-        s1, c1 = math.sin(x), math.cos(x)
-        depth = (throat_z_m - rest_z_m) * (j + 0.5) / FLOOR_POINTS
-        sk, ck = s1, c1  # sin, cos of (k + 1) x
+    modes' rates a_rates (sampled at the places of sines (P, M): the modes' shapes there, the side cut
+    in P equal parts; the full-order pendant's per-node supports as a stiffness per length)."""
+    points, m_count = sines.shape
+    for j in range(points):
+        depth = (throat_z_m - rest_z_m) * (j + 0.5) / points
         for k in range(m_count):
-            depth += a[k, 2] * sk
-            sk, ck = sk * c1 + ck * s1, ck * c1 - sk * s1
-        if depth <= 0.0:
-            continue
-        # Mode k's share of a load per length f: 2 / (rho L) times its integral against sin((k + 1) x).
-        kick = -2.0 * h * support_N_m2 * depth / (kg_m * FLOOR_POINTS)
-        sk, ck = s1, c1
-        for k in range(m_count):
-            a_rates[k, 2] += kick * sk
-            sk, ck = sk * c1 + ck * s1, ck * c1 - sk * s1
+            depth += a[k, 2] * sines[j, k]
+        if depth > 0.0:
+            # Mode k's share of a load per length f: 2 / (rho L) times its integral against its shape.
+            kick = -2.0 * h * support_N_m2 * depth / (kg_m * points)
+            for k in range(m_count):
+                a_rates[k, 2] += kick * sines[j, k]
 
 
 @njit(cache=True, inline="always")
@@ -391,6 +386,7 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     damper_x, damper_f, damper_c, damper_return, stop_k = m.damper_x, m.damper_f, m.damper_c, m.damper_return, \
         m.stop_stiffness
     engine_p, engine_f, engine_c, crosshead_kg = m.engine_p, m.engine_f, m.engine_c, m.crosshead_kg
+    sines = m.support_sines
     for i in range(3):
         force_out[i] = 0.0
     for s in range(2):
@@ -408,7 +404,8 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     for s in range(2):  # the modes at the step (their waves take 0.1 s to cross), under the last step's tensions
         side_modes, side_rates, side_work = modes[s], mode_rates[s], w[s]
         pendant_modes_kick(side_rates, throat_vel, last_vel)
-        pendant_supports(side_modes, side_rates, m.sheave_z_m, throat[2], m.support_N_m2, m.pendant_kg_m, dt)
+        pendant_supports(side_modes, side_rates, m.sheave_z_m, throat[2], m.support_N_m2, m.pendant_kg_m,
+                         sines, dt)
         pendant_modes_step(side_modes, side_rates, side_work[5:8], side_work[8], side_work[9], tension[s],
                            m.pendant_kg_m, dt)
         pendant_shape(side_modes, side_rates, side_work[5:8], side_work[8], side_work[0:5])
