@@ -59,7 +59,7 @@ from fullorder.elements.segment_contact import capstan_move, capstan_ratio
 SUBSTEP_S = 5.0e-4
 PENDANT_MODES = 8    # transverse sine modes per pendant side (the 10 Hz hook load within 0.1 % of 12 modes')
 MIN_WAVE_TENSION_N = 1.0e3  # a slack side's modes keep this much tension (a finite wave speed)
-FLOOR_POINTS = 4 * PENDANT_MODES  # places along a side where the wire supports hold its rope up
+SUPPORT_POINTS = 4 * PENDANT_MODES  # places along a side where the wire supports hold its rope up
 
 
 class LumpedArrestingGear(NamedTuple):
@@ -86,7 +86,7 @@ class LumpedArrestingGear(NamedTuple):
     pendant_kg_m: float        # the pendant's linear density [kg/m], for its transverse waves
     pendant_ea_N: float        # the pendant's axial stiffness EA [N]
     support_N_m2: float        # the wire supports' stiffness under the pendant [N/m per m of rope]
-    support_sines: np.ndarray  # (FLOOR_POINTS, PENDANT_MODES) the modes' shapes at pendant_supports' places
+    support_sines: np.ndarray  # (SUPPORT_POINTS, PENDANT_MODES) the modes' shapes at pendant_supports' places
 
 
 class LumpedArrestState(NamedTuple):
@@ -151,7 +151,7 @@ def lumped_arresting_gear(gear: dict, throat_friction: float, substep_s: float =
         np.array(cs, float), np.array(rs, float), ea_l, grid[1:].copy(), force[1:].copy(), c[1:].copy(),
         float(substep_s), rest, float(throat_friction), float(p["linear_density_kg_m"]), float(p["axial_stiffness_N"]),
         p["support_stiffness_N_m"] / p["fine_element_m"],
-        np.sin(np.outer((np.arange(FLOOR_POINTS) + 0.5) / FLOOR_POINTS, np.arange(1, PENDANT_MODES + 1) * np.pi)))
+        np.sin(np.outer((np.arange(SUPPORT_POINTS) + 0.5) / SUPPORT_POINTS, np.arange(1, PENDANT_MODES + 1) * np.pi)))
 
 
 def new_lumped_state(m: LumpedArrestingGear) -> LumpedArrestState:
