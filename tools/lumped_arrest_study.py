@@ -3,7 +3,9 @@ landing's full-order throat path drives the lumped gear of the wire it caught; i
 compared with the full-order one (10 Hz low-passed peak, as loads reports quote it, and the RMS
 difference from engagement to stop over the full-order peak, as `tailhook validate` does), its
 crosshead payout at the stop with the full-order crosshead's, and the impulse of the pull's lateral
-(frame y) part over the capture's first CAPTURE_S (what turns an off-centre aircraft).
+(frame y) part over the capture's first CAPTURE_S and in LATERAL_WINDOWS_S after the catch (what
+turns an off-centre aircraft: toward the near sheave first, then back toward the centreline), with
+the sum over the landings of the two models' differences per window.
 
     python tools/lumped_arrest_study.py DATA [--json]
 """
@@ -28,6 +30,13 @@ from rom.dataset import DatasetError, load_manifest, read_run, run_file  # noqa:
 from rom.lumped.arresting_gear import lumped_arrest_run, lumped_arresting_gear, new_lumped_state  # noqa: E402
 
 CAPTURE_S = 0.2  # s from the engagement
+LATERAL_WINDOWS_S = ((0.0, 0.1), (0.1, 0.2), (0.2, 0.4), (0.4, 0.7))  # s from the engagement
+
+
+def lateral_impulse_kNs(t, fy_N, t0, lo, hi) -> float:
+    """The impulse [kN s] of a lateral force fy_N [N] sampled at t [s] from t0 + lo to t0 + hi [s]."""
+    w = (t >= t0 + lo) & (t < t0 + hi)
+    return float(np.trapezoid(fy_N[w], t[w]) / 1e3)
 
 
 def study_case(cfg, run: dict) -> dict:
@@ -60,6 +69,8 @@ def study_case(cfg, run: dict) -> dict:
             "payout_at_stop_err_m": float(payout[window][-1] - payout_ref[window][-1]),
             "capture_lateral_impulse_kNs": float(np.trapezoid(forces[capture, 1], t[capture]) / 1e3),
             "fullorder_capture_lateral_impulse_kNs": float(np.trapezoid(ref_force[capture, 1], t[capture]) / 1e3),
+            "lateral_impulse_windows_kNs": [[lateral_impulse_kNs(t, f[:, 1], t0, lo, hi) for lo, hi in LATERAL_WINDOWS_S]
+                                            for f in (forces, ref_force)],
             "frame_us": float(wall / (t.size - 1) * 1e6), "frame_s": dt}
 
 
@@ -87,15 +98,21 @@ def main(argv=None) -> int:
                   f"{case['fullorder_peak_hook_load_10hz_kN']:.0f} ({100 * case['peak_hook_load_10hz_err']:+.1f} %), "
                   f"NRMSE {100 * case['hook_load_nrmse']:.1f} %, payout at the stop {case['payout_at_stop_err_m']:+.2f} m, "
                   f"lateral impulse of the capture {case['capture_lateral_impulse_kNs']:+.2f} kN s against "
-                  f"{case['fullorder_capture_lateral_impulse_kNs']:+.2f}; "
-                  f"{case['frame_us']:.2f} us a {1e3 * case['frame_s']:g} ms frame")
+                  f"{case['fullorder_capture_lateral_impulse_kNs']:+.2f} (by window: " +
+                  ", ".join(f"{a:+.2f}/{b:+.2f}" for a, b in zip(*case["lateral_impulse_windows_kNs"])) +
+                  f"); {case['frame_us']:.2f} us a {1e3 * case['frame_s']:g} ms frame")
     summary = {k: {"median": statistics.median(abs(c[k]) for c in cases), "worst": max(abs(c[k]) for c in cases)}
                for k in ("peak_hook_load_10hz_err", "hook_load_nrmse", "payout_at_stop_err_m", "frame_us")}
+    summary["lateral_impulse_gap_kNs"] = [sum(abs(c["lateral_impulse_windows_kNs"][0][k] - c["lateral_impulse_windows_kNs"][1][k])
+                                              for c in cases) for k in range(len(LATERAL_WINDOWS_S))]
     if args.json:
         print(json.dumps({"dataset": str(data), "cases": cases, "summary": summary}))
     else:
         for k, v in summary.items():
-            print(f"{k}: median {v['median']:.3f}, worst {v['worst']:.3f} (absolute)")
+            if k != "lateral_impulse_gap_kNs":
+                print(f"{k}: median {v['median']:.3f}, worst {v['worst']:.3f} (absolute)")
+        print("lateral impulse, lumped less full-order, summed over the landings in each window: " +
+              ", ".join(f"{lo:g}-{hi:g} s {g:.2f} kN s" for (lo, hi), g in zip(LATERAL_WINDOWS_S, summary["lateral_impulse_gap_kNs"])))
     return 0
 
 
