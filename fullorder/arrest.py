@@ -278,10 +278,12 @@ class ArrestRun:
 
     def __init__(self, setup: ArrestSetup, pose: BodyState, loads: Callable | None = None,
                  airframe: Callable | None = None, progress: Callable | None = None, landing_length_m: float = 220.0,
-                 parts=PARTS, throat_force: Callable | None = None, snapshot_interval_s: float | None = None):
+                 parts=PARTS, throat_force: Callable | None = None, snapshot_interval_s: float | None = None,
+                 on_log: Callable | None = None):
         """parts: what the model holds (PARTS); throat_force(t) -> (3,) N: a load on the hook's throat
         (component runs of the hook alone); snapshot_interval_s: keep full-state and element-force
-        snapshots at this interval (ArrestResult.snapshots)."""
+        snapshots at this interval (ArrestResult.snapshots); on_log(run): called with this run after
+        each row of its log (a probe of the model's state, tools/pendant_probe.py)."""
         if (loads is None) == (airframe is None):
             raise ValueError("give loads (monolithic) or airframe (partitioned), not both")
         self.parts = _check_parts(parts)
@@ -290,6 +292,7 @@ class ArrestRun:
         self.setup, self.loads, self.airframe, self.progress = setup, loads, airframe, progress
         self.throat_force = throat_force
         self.snapshot_interval_s = snapshot_interval_s
+        self.on_log = on_log
         self.partitioned = airframe is not None
         self.landing_length_m = landing_length_m
         self.dt = setup.arrest["dt_s"]
@@ -395,6 +398,8 @@ class ArrestRun:
             if k % stride == 0:
                 self._log_row(log[rows])
                 rows += 1
+                if self.on_log is not None:
+                    self.on_log(self)
             if snap and k % snap == 0:
                 self._snapshot()
             t = self.st.t[0]

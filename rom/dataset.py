@@ -310,6 +310,18 @@ def run_file(out_dir: Path, run_id: str) -> Path:
     return Path(out_dir) / "runs" / f"{run_id}.h5"
 
 
+def read_landing(out_dir: Path, run_id: str) -> tuple[dict, dict]:
+    """The manifest of the dataset at out_dir and its landing run run_id (read_run's); a clear error
+    where out_dir is not a dataset or run_id none of its landings."""
+    man = load_manifest(Path(out_dir))
+    if man is None:
+        raise DatasetError(f"{out_dir}: no manifest.json here: not a dataset directory")
+    if run_id not in man["runs"] or man["runs"][run_id]["kind"] != "landing":
+        raise DatasetError(f"{out_dir}: no landing run {run_id!r}; its landings: "
+                           + ", ".join(sorted(r for r, e in man["runs"].items() if e["kind"] == "landing")))
+    return man, read_run(run_file(out_dir, run_id), run_id)
+
+
 def dataset_bytes(out_dir: Path) -> int:
     return sum(p.stat().st_size for p in Path(out_dir).rglob("*") if p.is_file())
 

@@ -16,9 +16,11 @@ import pytest
 
 from hil.cli import main
 from hil.config import ConfigError, load_config
+from fullorder.arrest import COL
+from hil.datagen.cases import landing_run, sweep_config
 from hil.datagen.execute import run_sweep
 from hil.datagen.sweep import load_sweep
-from rom.dataset import DatasetError, load_manifest, read_run, run_file, verify_run
+from rom.dataset import DatasetError, load_manifest, read_landing, read_run, run_file, verify_run
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -183,6 +185,29 @@ def test_a_dataset_of_another_sweep_is_not_mixed(small_local, tmp_path):
     path.write_text(_sweep_text(**{"seed = 7": "seed = 8"}))
     with pytest.raises(ConfigError, match="another sweep"):
         run_sweep(load_sweep(str(path)), load_config(), out, progress=False)
+
+
+def test_a_landing_is_read_by_its_id_and_anything_else_is_refused(small_local, tmp_path):
+    out, man = small_local
+    got, run = read_landing(out, "landing-0001")
+    assert got == man and run["conditions"] == man["runs"]["landing-0001"]["conditions"]
+    other = next(r for r, e in man["runs"].items() if e["kind"] != "landing")
+    with pytest.raises(DatasetError, match=f"no landing run '{other}'; its landings: landing-0000, landing-0001, "
+                                           "landing-0002"):
+        read_landing(out, other)
+    with pytest.raises(DatasetError, match="no manifest.json here"):
+        read_landing(tmp_path, "landing-0000")
+
+
+def test_a_landings_probe_sees_the_run_at_every_row_of_its_log():
+    sweep = load_sweep("small")
+    case = next(c for c in sweep.cases if c["kind"] == "landing")
+    seen = []
+    _, run = landing_run(sweep_config(load_config(), sweep.settings), case["conditions"], sweep.settings,
+                         on_log=lambda r: seen.append(float(r.st.t[0])))
+    log = run.run().log
+    # Every row but the closing one, which is written after the last step.
+    np.testing.assert_array_equal(seen, log[:-1, COL["t_s"]])
 
 
 def test_info_reports_counts_coverage_and_size(small_local, capsys, tmp_path):

@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from hil.config import load_config  # noqa: E402
 from hil.datagen.cases import landing_config  # noqa: E402
 from hil.scenario.arrest import handover_at_threshold, run_trap  # noqa: E402
-from rom.dataset import DatasetError, load_manifest, read_run, run_file  # noqa: E402
+from rom.dataset import read_landing  # noqa: E402
 
 FIGURES = ("peak_hook_load_kN", "peak_hook_load_10hz_kN", "stopping_distance_m", "peak_nlg_kN", "peak_mlg_left_kN",
            "peak_mlg_right_kN", "max_hook_stress_MPa", "max_hook_stress_10hz_MPa")
@@ -36,14 +36,9 @@ def _case_config(args):
     if args.landing is None:
         return cfg, "Table 5 case"
     data, rid = Path(args.landing[0]), args.landing[1]
-    man = load_manifest(data)
-    if man is None:
-        raise DatasetError(f"{data}: no manifest.json here: not a dataset directory")
-    if rid not in man["runs"] or man["runs"][rid]["kind"] != "landing":
-        raise DatasetError(f"{data}: no landing run {rid!r}; its landings: "
-                           + ", ".join(sorted(r for r, e in man["runs"].items() if e["kind"] == "landing")))
+    man, run = read_landing(data, rid)
     settings = man["sweep"]["settings"]
-    cond = read_run(run_file(data, rid), rid)["conditions"]
+    cond = run["conditions"]
     cfg = landing_config(cfg, cond, settings["touchdown_lead_m"])
     return cfg.with_value("scenario", "arrest.time_limit_s", float(settings["time_limit_s"])), f"{data.name}/{rid}"
 

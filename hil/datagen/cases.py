@@ -97,13 +97,15 @@ def landing_config(cfg: Config, cond: dict, touchdown_lead_m: float) -> Config:
     return cfg
 
 
-def _run_landing(cfg: Config, cond: dict, settings: dict):
+def landing_run(cfg: Config, cond: dict, settings: dict, on_log=None) -> tuple[Config, ArrestRun]:
+    """A landing case's configuration and its full-order run, not yet run (settings: a sweep's;
+    on_log: ArrestRun's probe)."""
     cfg = landing_config(cfg, cond, settings["touchdown_lead_m"])
     handover = handover_at_threshold(cfg)
     flight = FlightModelLoads(build_airframe(cfg), handover, cfg.scenario["arrest"]["throttle"])
     run = ArrestRun(arrest_setup(cfg), handover.pose, loads=flight,
                     landing_length_m=cfg.carrier["deck"]["landing_area_length_m"],
-                    snapshot_interval_s=settings["snapshot_interval_s"])
+                    snapshot_interval_s=settings["snapshot_interval_s"], on_log=on_log)
     return cfg, run
 
 
@@ -134,16 +136,22 @@ def check_cases(cfg: Config, cases) -> None:
                               f"{count}; narrow the sweep's wire range")
 
 
+def sweep_config(cfg: Config, settings: dict) -> Config:
+    """cfg with a sweep's time limit and sample interval (its settings' time_limit_s and
+    sample_interval_s), as each of its runs is made."""
+    cfg = cfg.with_value("scenario", "arrest.time_limit_s", float(settings["time_limit_s"]))
+    return cfg.with_value("scenario", "arrest.log_interval_s", float(settings["sample_interval_s"]))
+
+
 def run_case(cfg: Config, case: dict, settings: dict) -> dict:
     """Run one case (kind, conditions) of a sweep; settings: time_limit_s, sample_interval_s,
     snapshot_interval_s, touchdown_lead_m. Returns {"status": "done", "record": ...} or
     {"status": "failed", "error": ...}."""
     kind, cond = case["kind"], case["conditions"]
     t0 = time.perf_counter()
-    cfg = cfg.with_value("scenario", "arrest.time_limit_s", float(settings["time_limit_s"]))
-    cfg = cfg.with_value("scenario", "arrest.log_interval_s", float(settings["sample_interval_s"]))
+    cfg = sweep_config(cfg, settings)
     try:
-        cfg, run = _run_landing(cfg, cond, settings) if kind == "landing" else _run_component(cfg, kind, cond, settings)
+        cfg, run = landing_run(cfg, cond, settings) if kind == "landing" else _run_component(cfg, kind, cond, settings)
         result = run.run()
     except (RuntimeError, ValueError) as exc:  # FEMConvergenceError, no trim, a model the builders refuse
         return {"status": "failed", "error": f"{type(exc).__name__}: {exc}", "wall_s": time.perf_counter() - t0}
