@@ -14,9 +14,9 @@ import h5py
 import numpy as np
 import pytest
 
+from fullorder.arrest import COL
 from hil.cli import main
 from hil.config import ConfigError, load_config
-from fullorder.arrest import COL
 from hil.datagen.cases import landing_run, sweep_config
 from hil.datagen.execute import run_sweep
 from hil.datagen.sweep import load_sweep
