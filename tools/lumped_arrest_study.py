@@ -35,7 +35,7 @@ LATERAL_WINDOWS_S = ((0.0, 0.1), (0.1, 0.2), (0.2, 0.4), (0.4, 0.7))  # s from t
 
 def lateral_impulse_kNs(t, fy_N, t0, lo, hi) -> float:
     """The impulse [kN s] of a lateral force fy_N [N] sampled at t [s] from t0 + lo to t0 + hi [s]."""
-    w = (t >= t0 + lo) & (t < t0 + hi)
+    w = (t >= t0 + lo) & (t <= t0 + hi)
     return float(np.trapezoid(fy_N[w], t[w]) / 1e3)
 
 
@@ -59,7 +59,7 @@ def study_case(cfg, run: dict) -> dict:
     dt = float(np.median(np.diff(t)))
     t0 = fom["t_engage_s"]
     t1 = fom["t_stop_s"] if fom["t_stop_s"] is not None else t[-1]
-    after, window, capture = t >= t0, (t >= t0) & (t <= t1), (t >= t0) & (t <= t0 + CAPTURE_S)
+    after, window = t >= t0, (t >= t0) & (t <= t1)
     peak_ref = lowpass(ref, dt, ACCEL_CUTOFF_HZ)[after].max()
     peak = lowpass(hook, dt, ACCEL_CUTOFF_HZ)[after].max()
     return {"wire": fom["wire"],
@@ -67,8 +67,8 @@ def study_case(cfg, run: dict) -> dict:
             "peak_hook_load_10hz_err": float(peak / peak_ref - 1.0),
             "hook_load_nrmse": float(np.sqrt(np.mean((hook[window] - ref[window]) ** 2)) / ref[window].max()),
             "payout_at_stop_err_m": float(payout[window][-1] - payout_ref[window][-1]),
-            "capture_lateral_impulse_kNs": float(np.trapezoid(forces[capture, 1], t[capture]) / 1e3),
-            "fullorder_capture_lateral_impulse_kNs": float(np.trapezoid(ref_force[capture, 1], t[capture]) / 1e3),
+            "capture_lateral_impulse_kNs": lateral_impulse_kNs(t, forces[:, 1], t0, 0.0, CAPTURE_S),
+            "fullorder_capture_lateral_impulse_kNs": lateral_impulse_kNs(t, ref_force[:, 1], t0, 0.0, CAPTURE_S),
             "lateral_impulse_windows_kNs": [[lateral_impulse_kNs(t, f[:, 1], t0, lo, hi) for lo, hi in LATERAL_WINDOWS_S]
                                             for f in (forces, ref_force)],
             "frame_us": float(wall / (t.size - 1) * 1e6), "frame_s": dt}

@@ -43,12 +43,6 @@ FOM_KEYS = ("elastic_kN", "bar_mean_kN", "probe_kN", "probe_dir_y", "beyond_chor
 LUMPED_KEYS = ("tension_kN", "elastic_kN", "dir_y", "beyond_chord_m")
 
 
-def _sheave(gear: dict, x_wire_m: float, side: int) -> np.ndarray:
-    """Deck sheave of side 0 (port) or 1 (starboard), landing-area frame [m]."""
-    p = gear["pendant"]
-    return np.array([x_wire_m, (2 * side - 1) * 0.5 * p["sheave_span_m"], -p["height_m"]])
-
-
 def fullorder_sides(run, gear: dict) -> np.ndarray | None:
     """The full-order pendant's sides now (an ArrestRun): (2, len(FOM_KEYS)), port then starboard;
     None before the hook and a wire are in the model."""
@@ -75,7 +69,7 @@ def fullorder_sides(run, gear: dict) -> np.ndarray | None:
             j += step
         direction = (nodes[j] - xt) / np.linalg.norm(nodes[j] - xt)
         probe_bar = j - 1 if step > 0 else j
-        sheave = _sheave(gear, w.x_wire_m, s)
+        sheave = m.sheave_cables.sheave[w.sheave_cables[s]]  # the side's deck sheave
         chord = xt - sheave
         unit = chord / np.linalg.norm(chord)
         to_terminal = nodes[terminal] - sheave
