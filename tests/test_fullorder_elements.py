@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import scipy.integrate
 
+from fullorder.assembly import assemble
 from fullorder.integrators.generalized_alpha import newmark
 from fullorder.model import E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN, ModelBuilder, new_state
 from fullorder.solver import Solver
@@ -101,6 +102,28 @@ def _drop(stiffness, damping, mass=10.0, v0=3.0, friction=0.0, vx=0.0):
     st.v[model.dof[n, 2]] = v0  # moving down onto the deck
     st.v[model.dof[n, 0]] = vx
     return model, st, n
+
+
+@pytest.mark.parametrize("tension_only", [False, True])
+def test_a_bar_damps_its_strain_rate_not_the_rope_fed_into_it(tension_only):
+    """A bar of rest length L0 = 2 m stretched to l = 2.01 m, its end moving away at 0.3 m/s while rope
+    is fed in (its rest length growing at dL0/dt): the dashpot carries c de/dt, e = l/L0 - 1, so with
+    the rope fed at l/L0 times the end's pace (the strain held) it carries nothing, and without the
+    feed it carries c (dl/dt)/L0."""
+    ea, c, rest, length, speed = 1.0e6, 5.0e3, 2.0, 2.01, 0.3
+    b = ModelBuilder()
+    anchor, end = b.add_node([0.0, 0.0, 0.0]), b.add_node([length, 0.0, 0.0], mass=1.0)
+    b.fix(anchor)
+    b.add_bar(anchor, end, ea=ea, damping=c, rest_length=rest, tension_only=tension_only, damping_onset=1e-5)
+    model = b.build()
+    st = new_state(model)
+    st.v[model.dof[end, 0]] = speed
+    elastic = ea * (length - rest) / rest
+    for feed, damper in ((0.0, c * speed / rest), (speed * rest / length, 0.0),
+                         (0.1, c * (speed - length * 0.1 / rest) / rest)):
+        st.bar_rest_rate[0] = feed
+        assemble(model, st, st.u, st.v, st.f_int, st.matrix, 0.0, 0.0)
+        assert st.bar_force[0] == pytest.approx(elastic + damper, rel=1e-12)
 
 
 def test_contact_restitution_matches_the_penalty_and_damping():

@@ -230,9 +230,9 @@ def _side(model, st, sc, first, stop, pos):
 
 
 @njit(cache=True, inline="always")
-def _scale_side(model, st, sc, first, stop, factor, pos):
-    """Scale the rest lengths of the bars of pairs first:stop by factor; returns the strain energy
-    it releases [J]."""
+def _scale_side(model, st, sc, first, stop, factor, dt, pos):
+    """Scale the rest lengths of the bars of pairs first:stop by factor, their rates the change over
+    the step dt [s]; returns the strain energy it releases [J]."""
     released = 0.0
     for p in range(first, stop):
         k = sc.bar[p]
@@ -244,6 +244,7 @@ def _scale_side(model, st, sc, first, stop, factor, pos):
         e1 = 0.5 * stiff / r1 * (length - r1) ** 2 if length > r1 else 0.0
         released += e0 - e1
         st.bar_rest[k] = r1
+        st.bar_rest_rate[k] = (r1 - r0) / dt
     return released
 
 
@@ -262,24 +263,44 @@ def _unit_to(model, st, node, other, pos, out):
         out[c] /= n
 
 
+@njit(cache=True, inline="always")
+def _slides(model, st, g):
+    """Whether group g's cable slides through its ring: captured, with all its bars (none given, or
+    a sampled mesh's part of them, cannot)."""
+    sc = model.segment_contacts
+    start, stop = sc.group_start[g], sc.group_start[g + 1]
+    if stop - start < 3 or st.segment_capture_t[g] < 0.0:
+        return False
+    for p in range(start, stop):
+        if sc.bar[p] < 0:
+            return False
+    return True
+
+
 @njit(cache=True)
-def update_slides(model, st):
-    """After a converged step (and update_captures): each captured cable with all its bars slides
-    through its ring by the capstan law (module docstring). Returns the strain energy released [J] (the
-    friction's work; the caller moves it from the stored to the dissipated energy)."""
+def any_slides(model, st):
+    """Whether any captured cable slides through its ring (update_slides moves its rope)."""
+    for g in range(model.segment_contacts.group_start.shape[0] - 1):
+        if _slides(model, st, g):
+            return True
+    return False
+
+
+@njit(cache=True)
+def update_slides(model, st, dt):
+    """After a converged step of dt [s] (and update_captures): each captured cable with all its bars
+    slides through its ring by the capstan law (module docstring), its bars' rest lengths changing at
+    the rate st.bar_rest_rate over the next step (zero where none slid). Returns the strain energy
+    released [J] (the friction's work; the caller moves it from the stored to the dissipated energy)."""
+    st.bar_rest_rate[:] = 0.0
     sc = model.segment_contacts
     pos, vel = st.pair_work[0:9], st.pair_work[9:18]
     work = st.pair_work[27:48]
     released = 0.0
     for g in range(sc.group_start.shape[0] - 1):
+        if not _slides(model, st, g):
+            continue
         start, stop = sc.group_start[g], sc.group_start[g + 1]
-        if stop - start < 3 or st.segment_capture_t[g] < 0.0:
-            continue
-        whole = True
-        for p in range(start, stop):
-            whole = whole and sc.bar[p] >= 0
-        if not whole:  # no bars given, or (a sampled mesh) not all of them
-            continue
         k = _nearest_pair(model, st.u, st.v, g, pos, vel)
         if k == start or k == stop - 1:
             continue
@@ -299,6 +320,6 @@ def update_slides(model, st):
             continue
         most = SLIDE_MAX_FRACTION * min(l_a, l_b)
         move = min(most, max(-most, move))
-        released += _scale_side(model, st, sc, start, k, (l_a + move) / l_a, work)
-        released += _scale_side(model, st, sc, k + 1, stop, (l_b - move) / l_b, work)
+        released += _scale_side(model, st, sc, start, k, (l_a + move) / l_a, dt, work)
+        released += _scale_side(model, st, sc, k + 1, stop, (l_b - move) / l_b, dt, work)
     return released

@@ -340,15 +340,17 @@ def smith_impact(speed_m_s, ea_N, kg_m):
 def _slide(w, u, rest, capstan):
     """The pendant through the throat (w, u, rest: LumpedArrestState.work, .u, .rest): the sides'
     shares moved so that their stretches (their tensions over the common stiffness, each falling by a
-    metre per metre of rope taken in) keep within the capstan ratio; slack both: no pull."""
+    metre per metre of rope taken in) keep within the capstan ratio; slack both: no pull. Returns the
+    rope moved from the starboard side to the port side [m]."""
     e0, e1 = w[0, 0] - u[0, 0], w[1, 0] - u[1, 0]
     if e0 + e1 <= 0.0:
-        return
+        return 0.0
     d = capstan_move(e0, e1, capstan, 1.0, 1.0)
     w[0, 0] -= d
     w[1, 0] += d
     rest[0] += d
     rest[1] -= d
+    return d
 
 
 @njit(cache=True, inline="always")
@@ -420,11 +422,12 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     engine_mean = 0.0
     last = mass.shape[0] - 1
     for _ in range(n):
-        _slide(w, u, rest, capstan)
+        fed = _slide(w, u, rest, capstan) / h  # m/s of rope into the port side, out of the starboard one
         pull = 0.0
         for s in range(2):
             e1 = w[s, 0] - u[s, 0]
-            t1 = max(0.0, k1 * e1 + c1 * (w[s, 1] - v[s, 0])) if e1 > 0.0 else 0.0
+            # The dashpot on the stretch's rate: the rope slid in or out is not stretch.
+            t1 = max(0.0, k1 * e1 + c1 * (w[s, 1] - v[s, 0] - (fed if s == 0 else -fed))) if e1 > 0.0 else 0.0
             f_sheave = _damper(damper_x, damper_f, damper_c, damper_return, stop_k, 0, u[s, 0] - u[s, 1],
                                v[s, 0] - v[s, 1])
             f_anchor = _damper(damper_x, damper_f, damper_c, damper_return, stop_k, 1, u[s, last] - x[0],
