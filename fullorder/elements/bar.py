@@ -2,10 +2,11 @@
 
 Axial force N = EA (l - L0)/L0 + c s de/dt, the strain e = l/L0 - 1 at the rate
 de/dt = (dl/dt - l (dL0/dt)/L0)/L0: a captured rope's rest length changes as it slides through its
-ring (segment_contact.py), and that rope fed in or drawn out is not stretch. A tension-only bar carries nothing when slack
-(l <= L0) and never pushes (N >= 0); its damper engages over a small strain, s = min(1, strain /
-onset), so that the force stays continuous when a slack rope snaps taut (a Kelvin-Voigt damper would
-jump there by c (dl/dt)/L0, and Newton's method cannot converge across a jump). Energy: strain
+ring (segment_contact.py), and that rope fed in or drawn out is not stretch. A tension-only bar
+carries nothing when slack (l <= L0) and never pushes (N >= 0); its damper engages over a small
+strain, s = min(1, strain / onset), so that the force stays continuous when a slack rope snaps taut
+(a Kelvin-Voigt damper would jump there by c (dl/dt)/L0, and Newton's method cannot converge across
+a jump). Energy: strain
 1/2 EA/L0 (l - L0)^2 while it carries load; dissipated power (N - N_elastic) dl/dt, which covers both
 the damper and a clamped force.
 """
