@@ -28,8 +28,7 @@ def assemble(model, st, u, v, f, matrix, ck, cc):
     e1 = e2 = e3 = e4 = e5 = e6 = e7 = e8 = e9 = e10 = 0.0
     p1 = p2 = p3 = p4 = p6 = p7 = p8 = p9 = p10 = pp = pp8 = 0.0
     if model.bars.ea.shape[0] > 0:
-        e1, p1 = bars_assemble(model, u, v, st.bar_rest, st.bar_rest_rate, f, matrix, ck, cc, st.bar_force,
-                               scratch, blk)
+        e1, p1 = bars_assemble(model, u, v, st.bar_rest, f, matrix, ck, cc, st.bar_force, scratch, blk)
     if model.springs.damping.shape[0] > 0:
         e2, p2 = springs_assemble(model, u, v, f, matrix, ck, cc, st.spring_force, scratch, blk)
     if model.contacts.nodes.shape[0] > 0:

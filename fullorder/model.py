@@ -199,7 +199,6 @@ class FEState(NamedTuple):
     sheave_force: np.ndarray  # (n_sheave_cables,) N tension
     segment_capture_t: np.ndarray  # (n_groups,) s, time each segment-contact group captured its node, -1 before
     bar_rest: np.ndarray      # (n_bars,) m: each bar's rest length (as built; a captured rope's move as it slides through its ring)
-    bar_rest_rate: np.ndarray  # (n_bars,) m/s: its rate over the last step (the slide's; zero elsewhere)
     strut_out: np.ndarray     # (n_struts, 6) stroke m, rate m/s, axial, gas, oil, friction force N
     tire_out: np.ndarray      # (n_tires, 5) normal, longitudinal, lateral force N, deflection m, slip m/s
     torsion_out: np.ndarray   # (n_torsion, 2) angle rad, moment N m
@@ -643,7 +642,6 @@ def new_state(model: FEModel) -> FEState:
         sheave_force=np.zeros(model.sheave_cables.ea.size),
         segment_capture_t=-np.ones(model.segment_contacts.group_capture.size),
         bar_rest=model.bars.rest_length.copy(),
-        bar_rest_rate=np.zeros(model.bars.ea.size),
         strut_out=np.zeros((model.struts.nodes.shape[0], 6)), tire_out=np.zeros((model.tires.nodes.shape[0], 5)),
         torsion_out=np.zeros((model.torsion_springs.damping.size, 2)),
         beam_force=np.zeros((model.beams.length.size, 7)), beam_stress=np.zeros(model.beams.length.size),

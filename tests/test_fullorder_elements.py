@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 import scipy.integrate
 
-from fullorder.assembly import assemble
 from fullorder.integrators.generalized_alpha import newmark
 from fullorder.model import E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN, ModelBuilder, new_state
 from fullorder.solver import Solver
@@ -102,28 +101,6 @@ def _drop(stiffness, damping, mass=10.0, v0=3.0, friction=0.0, vx=0.0):
     st.v[model.dof[n, 2]] = v0  # moving down onto the deck
     st.v[model.dof[n, 0]] = vx
     return model, st, n
-
-
-@pytest.mark.parametrize("tension_only", [False, True])
-def test_a_bar_damps_its_strain_rate_not_the_rope_fed_into_it(tension_only):
-    """A bar of rest length L0 = 2 m stretched to l = 2.01 m, its end moving away at 0.3 m/s while rope
-    is fed in (its rest length growing at dL0/dt): the dashpot carries c de/dt, e = l/L0 - 1, so with
-    the rope fed at l/L0 times the end's pace (the strain held) it carries nothing, and without the
-    feed it carries c (dl/dt)/L0."""
-    ea, c, rest, length, speed = 1.0e6, 5.0e3, 2.0, 2.01, 0.3
-    b = ModelBuilder()
-    anchor, end = b.add_node([0.0, 0.0, 0.0]), b.add_node([length, 0.0, 0.0], mass=1.0)
-    b.fix(anchor)
-    b.add_bar(anchor, end, ea=ea, damping=c, rest_length=rest, tension_only=tension_only, damping_onset=1e-5)
-    model = b.build()
-    st = new_state(model)
-    st.v[model.dof[end, 0]] = speed
-    elastic = ea * (length - rest) / rest
-    for feed, damper in ((0.0, c * speed / rest), (speed * rest / length, 0.0),
-                         (0.1, c * (speed - length * 0.1 / rest) / rest)):
-        st.bar_rest_rate[0] = feed
-        assemble(model, st, st.u, st.v, st.f_int, st.matrix, 0.0, 0.0)
-        assert st.bar_force[0] == pytest.approx(elastic + damper, rel=1e-12)
 
 
 def test_contact_restitution_matches_the_penalty_and_damping():
@@ -263,12 +240,10 @@ def test_hook_node_catches_a_cable_and_slides_along_it():
     assert np.max(np.abs(balance)) < 0.01 * e[0, E_KINETIC]
 
 
-def _ring_pulled_off_centre(friction: float, slide: bool, pull_m: float = 2.0, t_end: float = 4.0,
-                            dt: float = 2e-4):
+def _ring_pulled_off_centre(friction: float, slide: bool, pull_m: float = 2.0, t_end: float = 4.0):
     """A ring captures a taut 20 m rope (40 bars, EA 1 MN) 5.25 m from one anchor and is pulled
-    pull_m sideways over t_end, then held 1 s, in steps of dt [s]; slide: the rope's bars given to
-    the contact. Returns (model, state, the pull's magnitude [N], the energies and the fastest
-    rest-length rate [m/s] at each step)."""
+    pull_m sideways over t_end, then held 1 s; slide: the rope's bars given to the contact. Returns
+    (model, state, the pull's magnitude [N] and the energies at each step)."""
     span, n_el = 20.0, 40
     b, cable = _line(n_el, span, ea=1.0e6, tension_only=True, rest_length=span / n_el / 1.001, damping=2.0e3)
     b.fix(cable[0])
@@ -283,15 +258,15 @@ def _ring_pulled_off_centre(friction: float, slide: bool, pull_m: float = 2.0, t
                         slip_velocity=0.05, onset=1e-3)
     model = b.build()
     st = new_state(model)
+    dt = 2e-4
     s = Solver(model, dt)
     s.start(st)
-    pulls, energy, rates = [], [], []
+    pulls, energy = [], []
     for _ in range(int((t_end + 1.0) / dt)):
         s.step(st)
         pulls.append(np.linalg.norm(st.segment_force.sum(axis=0)))
         energy.append(st.energy.copy())
-        rates.append(np.abs(st.bar_rest_rate).max())
-    return model, st, np.array(pulls), np.array(energy), np.array(rates)
+    return model, st, np.array(pulls), np.array(energy)
 
 
 @pytest.mark.parametrize("friction", [0.0, 0.3])
@@ -302,13 +277,13 @@ def test_a_captured_rope_slides_through_the_ring_under_the_capstan_law(friction)
     the slide (the rope passing the ring as nodes) the frictionless ring holds them 11 % apart. Once
     the rope is taut the ring holds it throughout, and energy balances with the friction's work in
     the dissipated energy."""
-    model, st, pulls, e, _ = _ring_pulled_off_centre(friction, slide=True)
+    model, st, pulls, e = _ring_pulled_off_centre(friction, slide=True)
     assert st.segment_capture_t[0] >= 0.0
     cone = math.exp(friction * (math.atan2(2.0, 5.25) + math.atan2(2.0, 14.75)))
     ratio = st.bar_force[0] / st.bar_force[-1]  # the short side's tension at its anchor over the long one's
     if friction == 0.0:
         assert ratio == pytest.approx(1.0, abs=0.01)
-        _, held, _, _, _ = _ring_pulled_off_centre(friction, slide=False)
+        _, held, _, _ = _ring_pulled_off_centre(friction, slide=False)
         assert abs(held.bar_force[0] / held.bar_force[-1] - 1.0) > 0.05
     else:
         assert 0.98 / cone < ratio < 1.02 * cone
@@ -316,16 +291,3 @@ def test_a_captured_rope_slides_through_the_ring_under_the_capstan_law(friction)
     assert pulls[int(2.0 / 2e-4):].min() > 0.0  # from 2 s (the rope taut) to the end
     balance = e[:, E_KINETIC] + e[:, E_STRAIN] + e[:, E_DISSIPATED] - e[:, E_EXTERNAL]
     assert np.max(np.abs(balance - balance[0])) < 1e-3 * e[:, E_STRAIN].max()
-
-
-def test_the_rope_slides_through_the_ring_at_a_rate_of_the_motion_not_of_the_step():
-    """The ring pulled off-centre (above) in steps of 0.2 ms and of 50 us: the rope's rest lengths
-    change at the same rates, bounded by the pull's pace, and the sides' tensions come out equal.
-    The slide's move is implicit in the rope's dashpot: taken at the last step's rate, the dashpot
-    answers a move in a step of dt with c / (EA dt) times its elastic change (10 times at 0.2 ms, 40
-    times at 50 us), and in a held-out landing the moves swung from step to step until a step failed."""
-    out = [_ring_pulled_off_centre(0.0, slide=True, dt=dt) for dt in (2e-4, 5e-5)]
-    fastest = [rates.max() for *_, rates in out]
-    assert 0.0 < fastest[0] < 0.3 and fastest[1] == pytest.approx(fastest[0], rel=0.5)
-    for _, st, *_ in out:
-        assert st.bar_force[0] / st.bar_force[-1] == pytest.approx(1.0, abs=0.01)

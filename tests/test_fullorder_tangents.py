@@ -50,7 +50,6 @@ def test_tangents_match_finite_differences(seed):
     st.u[model.dof[3, 1]] = -0.05         # the hook node is inside the cable's contact radius
     st.v[:] = rng.normal(0.0, 0.05, model.n_dof)
     st.plane[6:9] = [0.01, -0.02, 0.0]
-    st.bar_rest_rate[:] = rng.normal(0.0, 0.05, model.bars.ea.size)  # rope sliding through a ring
     for node in (4, 5):  # rotated bodies: the joints' rotation terms matter
         ang = rng.normal(0.0, 0.3, 3)
         th = np.linalg.norm(ang)

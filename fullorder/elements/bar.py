@@ -1,12 +1,9 @@
 """Corotational two-node bar, optionally tension-only (wire rope, purchase cables), with axial damping.
 
-Axial force N = EA (l - L0)/L0 + c s de/dt, the strain e = l/L0 - 1 at the rate
-de/dt = (dl/dt - l (dL0/dt)/L0)/L0: a captured rope's rest length changes as it slides through its
-ring (segment_contact.py), and that rope fed in or drawn out is not stretch. A tension-only bar
-carries nothing when slack (l <= L0) and never pushes (N >= 0); its damper engages over a small
-strain, s = min(1, strain / onset), so that the force stays continuous when a slack rope snaps taut
-(a Kelvin-Voigt damper would jump there by c (dl/dt)/L0, and Newton's method cannot converge across
-a jump). Energy: strain
+Axial force N = EA (l - L0)/L0 + c (dl/dt)/L0 s. A tension-only bar carries nothing when slack
+(l <= L0) and never pushes (N >= 0); its damper engages over a small strain, s = min(1, strain /
+onset), so that the force stays continuous when a slack rope snaps taut (a Kelvin-Voigt damper would
+jump there by c (dl/dt)/L0, and Newton's method cannot converge across a jump). Energy: strain
 1/2 EA/L0 (l - L0)^2 while it carries load; dissipated power (N - N_elastic) dl/dt, which covers both
 the damper and a clamped force.
 """
@@ -17,9 +14,9 @@ from .common import add_axial, axial_blocks, chord
 
 
 @njit(cache=True, inline="always")
-def bars_assemble(model, u, v, rest, rest_rate, f, matrix, ck, cc, force_out, scratch, blk):
+def bars_assemble(model, u, v, rest, f, matrix, ck, cc, force_out, scratch, blk):
     """Add the bars' internal forces to f and ck K + cc C to matrix (if ck or cc != 0), at the rest
-    lengths rest (n_bars,) [m] changing at rest_rate [m/s] (FEState.bar_rest, bar_rest_rate).
+    lengths rest (n_bars,) [m] (FEState.bar_rest).
 
     Returns (strain energy [J], dissipated power [W]). scratch: (12,), blk: (3, 3).
     """
@@ -34,16 +31,13 @@ def bars_assemble(model, u, v, rest, rest_rate, f, matrix, ck, cc, force_out, sc
         stiff = bars.ea[k] / l0
         n_el = stiff * (length - l0)
         damp = bars.damping[k] / l0
-        feed = rest_rate[k] / l0  # 1/s: the rest length's own rate, not stretch
-        stretch_rate = ldot - length * feed  # m/s: L0 de/dt
-        k_rate = -damp * feed  # d(damping force)/d(length)
+        k_rate = 0.0  # d(damping force)/d(length) from the engagement ramp
         if bars.tension_only[k]:
             ramp = (length - l0) / (l0 * bars.damping_onset[k])
             if ramp < 1.0:
-                k_rate = damp * (stretch_rate / (l0 * bars.damping_onset[k]) - max(ramp, 0.0) * feed) \
-                    if ramp > 0.0 else 0.0
+                k_rate = damp * ldot / (l0 * bars.damping_onset[k]) if ramp > 0.0 else 0.0
                 damp *= max(ramp, 0.0)
-        n = n_el + damp * stretch_rate
+        n = n_el + damp * ldot
         active = True
         if bars.tension_only[k]:
             if length <= l0:

@@ -19,21 +19,18 @@ cable's kink, clear of both its segments, and the ring would let go of it (the l
 then comes back as a spike), and a ring that holds the kink holds the rope far beyond its friction.
 So after each step (update_slides) the rope moves from one side of the ring to the other by its rest
 lengths: each side's bars (those of the group's cable beyond the ring's segment) are scaled by one
-factor, so that the sides' mean tensions T = EA (l - L)/L + c (dl/dt - l (dL/dt)/L)/L (l, L: the
-side's length and rest length; the bars' dashpot, elements/bar.py) keep to the capstan law
-T_high <= T_low exp(mu theta), mu the pair's friction and theta the rope's turn at the ring (between
-the directions from the node to the cable two segments away on either side). The move is implicit in
-the dashpot: the rope it moves goes in at its rate over the step (dL/dt, state.bar_rest_rate over the
-next step), so that a move of rope fed faster than the dashpot lets through is not made at once (an
-explicit one, at the last step's rate, swings from step to step). The nodes stay where they are; the
-strain energy the move releases is friction's, added to the dissipated energy.
+factor, so that the sides' mean tensions T = EA (l - L)/L (l, L: the side's length and rest length)
+keep to the capstan law T_high <= T_low exp(mu theta), mu the pair's friction and theta the rope's
+turn at the ring (between the directions from the node to the cable two segments away on either
+side). The nodes stay where they are; the strain energy the move releases is friction's, added to the
+dissipated energy.
 """
 
 import math
 
 from numba import njit
 
-from .common import chord, node_position
+from .common import node_position
 
 _FD_STEP_M = 1e-7
 _FD_STEP_MPS = 1e-7
@@ -223,48 +220,19 @@ def _bar_length(model, st, k, pos):
 
 
 @njit(cache=True, inline="always")
-def _side(model, st, sc, first, stop, dt, scratch):
-    """The bars of pairs first:stop of a captured cable: their rest length [m], and their tension
-    over EA and its fall per metre of rope taken in [1/m] after the step dt [s] that takes it in
-    (_slide_tension). scratch: (12,)."""
-    bars = model.bars
-    rest, length, rate, damping, ea = 0.0, 0.0, 0.0, 0.0, 0.0
+def _side(model, st, sc, first, stop, pos):
+    """Rest length and length [m] of the bars of pairs first:stop of a captured cable."""
+    rest, length = 0.0, 0.0
     for p in range(first, stop):
-        k = sc.bar[p]
-        l_k, rate_k = chord(model.x0, model.dof, st.u, st.v, bars.nodes[k, 0], bars.nodes[k, 1],
-                            model.x0[bars.nodes[k, 0]], scratch)
-        rest += st.bar_rest[k]
-        length += l_k
-        rate += rate_k
-        damping += bars.damping[k]
-        ea += bars.ea[k]
-    tension, fall = _slide_tension(rest, length, rate, damping / ea, dt)
-    return rest, length, tension, fall
+        rest += st.bar_rest[sc.bar[p]]
+        length += _bar_length(model, st, sc.bar[p], pos)
+    return rest, length
 
 
 @njit(cache=True, inline="always")
-def slide_tension(stretch, stretch_rate, relaxation_s, dt):
-    """A side's tension over its stiffness, stretch [m] plus relaxation_s (its damping over its
-    stiffness [s]) times stretch_rate [m/s], and its fall per metre of rope it takes in over the
-    step dt [s]: 1 + relaxation_s / dt, its dashpot taking the rope fed in at 1/dt (implicit: the
-    slide's rope goes in at the rate its tensions allow). A slack side has no dashpot."""
-    if stretch <= 0.0:
-        return stretch, 1.0
-    return stretch + relaxation_s * stretch_rate, 1.0 + relaxation_s / dt
-
-
-@njit(cache=True, inline="always")
-def _slide_tension(rest, length, rate, relaxation_s, dt):
-    """slide_tension of a side of rest length rest [m], length [m] growing at rate [m/s], as a
-    strain and its fall per metre [1/m]."""
-    t, fall = slide_tension(length - rest, rate, relaxation_s, dt)
-    return t / rest, fall / rest
-
-
-@njit(cache=True, inline="always")
-def _scale_side(model, st, sc, first, stop, factor, dt, pos):
-    """Scale the rest lengths of the bars of pairs first:stop by factor, their rates the change over
-    the step dt [s]; returns the strain energy it releases [J]."""
+def _scale_side(model, st, sc, first, stop, factor, pos):
+    """Scale the rest lengths of the bars of pairs first:stop by factor; returns the strain energy
+    it releases [J]."""
     released = 0.0
     for p in range(first, stop):
         k = sc.bar[p]
@@ -276,7 +244,6 @@ def _scale_side(model, st, sc, first, stop, factor, dt, pos):
         e1 = 0.5 * stiff / r1 * (length - r1) ** 2 if length > r1 else 0.0
         released += e0 - e1
         st.bar_rest[k] = r1
-        st.bar_rest_rate[k] = (r1 - r0) / dt
     return released
 
 
@@ -295,62 +262,43 @@ def _unit_to(model, st, node, other, pos, out):
         out[c] /= n
 
 
-@njit(cache=True, inline="always")
-def _slides(model, st, g):
-    """Whether group g's cable slides through its ring: captured, with all its bars (none given, or
-    a sampled mesh's part of them, cannot)."""
-    sc = model.segment_contacts
-    start, stop = sc.group_start[g], sc.group_start[g + 1]
-    if stop - start < 3 or st.segment_capture_t[g] < 0.0:
-        return False
-    for p in range(start, stop):
-        if sc.bar[p] < 0:
-            return False
-    return True
-
-
 @njit(cache=True)
-def any_slides(model, st):
-    """Whether any captured cable slides through its ring (update_slides moves its rope)."""
-    for g in range(model.segment_contacts.group_start.shape[0] - 1):
-        if _slides(model, st, g):
-            return True
-    return False
-
-
-@njit(cache=True)
-def update_slides(model, st, dt):
-    """After a converged step of dt [s] (and update_captures): each captured cable with all its bars
-    slides through its ring by the capstan law (module docstring), its bars' rest lengths changing at
-    the rate st.bar_rest_rate over the next step (zero where none slid). Returns the strain energy
-    released [J] (the friction's work; the caller moves it from the stored to the dissipated energy)."""
-    st.bar_rest_rate[:] = 0.0
+def update_slides(model, st):
+    """After a converged step (and update_captures): each captured cable with all its bars slides
+    through its ring by the capstan law (module docstring). Returns the strain energy released [J] (the
+    friction's work; the caller moves it from the stored to the dissipated energy)."""
     sc = model.segment_contacts
     pos, vel = st.pair_work[0:9], st.pair_work[9:18]
     work = st.pair_work[27:48]
     released = 0.0
     for g in range(sc.group_start.shape[0] - 1):
-        if not _slides(model, st, g):
-            continue
         start, stop = sc.group_start[g], sc.group_start[g + 1]
+        if stop - start < 3 or st.segment_capture_t[g] < 0.0:
+            continue
+        whole = True
+        for p in range(start, stop):
+            whole = whole and sc.bar[p] >= 0
+        if not whole:  # no bars given, or (a sampled mesh) not all of them
+            continue
         k = _nearest_pair(model, st.u, st.v, g, pos, vel)
         if k == start or k == stop - 1:
             continue
-        l_a, len_a, t_a, fall_a = _side(model, st, sc, start, k, dt, work)
-        l_b, len_b, t_b, fall_b = _side(model, st, sc, k + 1, stop, dt, work)
-        if len_a - l_a + len_b - l_b <= 0.0:  # slack both sides: nothing to pull the rope through
+        l_a, len_a = _side(model, st, sc, start, k, work)
+        l_b, len_b = _side(model, st, sc, k + 1, stop, work)
+        e_a, e_b = len_a - l_a, len_b - l_b
+        if e_a + e_b <= 0.0:  # slack both sides: nothing to pull the rope through
             continue
         node = sc.nodes[k, 0]
         u_a, u_b = work[6:9], work[9:12]
         _unit_to(model, st, node, sc.nodes[max(k - 2, start), 1], work, u_a)
         _unit_to(model, st, node, sc.nodes[min(k + 2, stop - 1), 2], work, u_b)
         cap = capstan_ratio(sc.friction[k], u_a[0] * u_b[0] + u_a[1] * u_b[1] + u_a[2] * u_b[2])
-        # The sides' tensions over EA, each falling by (1 + c / (EA dt)) / L per metre of rope taken in.
-        move = capstan_move(t_a, t_b, cap, fall_a, fall_b)
+        # The sides' mean strains (tensions over EA), each falling by 1/L per metre of rope taken in.
+        move = capstan_move(e_a / l_a, e_b / l_b, cap, 1.0 / l_a, 1.0 / l_b)
         if move == 0.0:
             continue
         most = SLIDE_MAX_FRACTION * min(l_a, l_b)
         move = min(most, max(-most, move))
-        released += _scale_side(model, st, sc, start, k, (l_a + move) / l_a, dt, work)
-        released += _scale_side(model, st, sc, k + 1, stop, (l_b - move) / l_b, dt, work)
+        released += _scale_side(model, st, sc, start, k, (l_a + move) / l_a, work)
+        released += _scale_side(model, st, sc, k + 1, stop, (l_b - move) / l_b, work)
     return released

@@ -19,10 +19,9 @@ import math
 from numba import njit
 
 from ..assembly import assemble, external_force, table_at
-from ..elements.bar import bars_assemble
 from ..elements.beam import update_rotations
 from ..elements.rigid_body import rigid_inertia, rigid_initial_accel
-from ..elements.segment_contact import any_slides, update_captures, update_slides
+from ..elements.segment_contact import update_captures, update_slides
 from ..linalg import band_lu_solve
 from ..model import E_DISSIPATED, E_EXTERNAL, E_KINETIC, E_STRAIN
 
@@ -94,32 +93,6 @@ def _residual(model, st, scheme, dt, out):
         rnorm = max(rnorm, abs(r))
         scale = max(scale, abs(ma), st.inertia_scale[d], abs(st.f_int[d]), abs(st.f_ext[d]))
     return rnorm, scale
-
-
-@njit(cache=True)
-def _slide(model, st, scheme, dt):
-    """update_slides after a converged step of dt [s]; the step's end state then takes the bars'
-    force at the rest lengths and rates it leaves (st.f_int, the dissipated power st.power[0], and
-    the acceleration that keeps the step's residual zero), so that the next step starts from the
-    forces it steps with. Returns the strain energy the slide released [J]."""
-    if not any_slides(model, st):
-        return 0.0
-    scratch, blk, change = st.scratch, st.blk, st.r
-    change[:] = 0.0
-    _, before = bars_assemble(model, st.u, st.v, st.bar_rest, st.bar_rest_rate, change, st.matrix, 0.0, 0.0,
-                              st.bar_force, scratch, blk)
-    change[:] = -change
-    released = update_slides(model, st, dt)
-    _, after = bars_assemble(model, st.u, st.v, st.bar_rest, st.bar_rest_rate, change, st.matrix, 0.0, 0.0,
-                             st.bar_force, scratch, blk)
-    st.power[0] += after - before
-    ratio = (1.0 - scheme.alpha_f) / (1.0 - scheme.alpha_m)
-    for p in range(model.free.shape[0]):
-        d = model.free[p]
-        st.f_int[d] += change[d]
-        if model.mass[d] > 0.0:
-            st.a[d] -= ratio * change[d] / model.mass[d]
-    return released
 
 
 @njit(cache=True)
@@ -246,7 +219,7 @@ def step(model, st, scheme, dt, tol_u, tol_r, max_iter):
     st.power[0], st.power[1], st.power[2] = power, plane_power, reaction
     update_rotations(model, st)
     update_captures(model, st, t1)
-    released = _slide(model, st, scheme, dt)  # the rope through a captured ring: friction's work
+    released = update_slides(model, st)  # the rope through a captured ring: friction's work
     st.energy[E_STRAIN] -= released
     st.energy[E_DISSIPATED] += released
     st.t[0] = t1

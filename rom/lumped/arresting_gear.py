@@ -54,7 +54,7 @@ import numpy as np
 from numba import njit
 
 from fullorder.components.arresting_gear import damper_table, engine_table, purchase_line_m
-from fullorder.elements.segment_contact import capstan_move, capstan_ratio, slide_tension
+from fullorder.elements.segment_contact import capstan_move, capstan_ratio
 
 SUBSTEP_S = 5.0e-4
 PENDANT_MODES = 8    # transverse sine modes per pendant side (the 10 Hz hook load within 0.1 % of 12 modes')
@@ -337,23 +337,18 @@ def smith_impact(speed_m_s, ea_N, kg_m):
 
 
 @njit(cache=True, inline="always")
-def _slide(w, u, v, rest, capstan, relaxation_s, h):
-    """The pendant through the throat over a substep h [s] (w, u, v, rest: LumpedArrestState.work,
-    .u, .v, .rest): the sides' shares moved so that their tensions over the common stiffness (their
-    stretches and their dashpots, relaxation_s = c1 / k1 [s], the rope taken in going in over h:
-    slide_tension, the full-order throat's law) keep within the capstan ratio; slack both: no pull.
-    Returns the rope moved from the starboard side to the port side [m]."""
+def _slide(w, u, rest, capstan):
+    """The pendant through the throat (w, u, rest: LumpedArrestState.work, .u, .rest): the sides'
+    shares moved so that their stretches (their tensions over the common stiffness, each falling by a
+    metre per metre of rope taken in) keep within the capstan ratio; slack both: no pull."""
     e0, e1 = w[0, 0] - u[0, 0], w[1, 0] - u[1, 0]
     if e0 + e1 <= 0.0:
-        return 0.0
-    t0, fall0 = slide_tension(e0, w[0, 1] - v[0, 0], relaxation_s, h)
-    t1, fall1 = slide_tension(e1, w[1, 1] - v[1, 0], relaxation_s, h)
-    d = capstan_move(t0, t1, capstan, fall0, fall1)
+        return
+    d = capstan_move(e0, e1, capstan, 1.0, 1.0)
     w[0, 0] -= d
     w[1, 0] += d
     rest[0] += d
     rest[1] -= d
-    return d
 
 
 @njit(cache=True, inline="always")
@@ -425,12 +420,11 @@ def lumped_arrest_step(m, st, throat, throat_vel, dt, force_out):
     engine_mean = 0.0
     last = mass.shape[0] - 1
     for _ in range(n):
-        fed = _slide(w, u, v, rest, capstan, c1 / k1, h) / h  # m/s of rope into port, out of starboard
+        _slide(w, u, rest, capstan)
         pull = 0.0
         for s in range(2):
             e1 = w[s, 0] - u[s, 0]
-            # The dashpot on the stretch's rate: the rope slid in or out is not stretch.
-            t1 = max(0.0, k1 * e1 + c1 * (w[s, 1] - v[s, 0] - (fed if s == 0 else -fed))) if e1 > 0.0 else 0.0
+            t1 = max(0.0, k1 * e1 + c1 * (w[s, 1] - v[s, 0])) if e1 > 0.0 else 0.0
             f_sheave = _damper(damper_x, damper_f, damper_c, damper_return, stop_k, 0, u[s, 0] - u[s, 1],
                                v[s, 0] - v[s, 1])
             f_anchor = _damper(damper_x, damper_f, damper_c, damper_return, stop_k, 1, u[s, last] - x[0],
